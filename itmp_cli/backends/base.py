@@ -1,0 +1,48 @@
+"""What every back end returns: an explicit status that tells a proven optimum from a mere plan."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from ..model.core import Model, Var
+
+
+class Status(enum.Enum):
+    OPTIMAL = "optimal"
+    """A plan, proven optimal for the model."""
+    FEASIBLE = "feasible"
+    """A plan whose optimality was not proven (a limit was reached, or none was asked for)."""
+    INFEASIBLE = "infeasible"
+    """Proven: no plan exists for the model."""
+    NO_SOLUTION = "unknown"
+    """A limit was reached before any plan was found."""
+    ERROR = "error"
+
+    @property
+    def has_plan(self) -> bool:
+        return self in (Status.OPTIMAL, Status.FEASIBLE)
+
+
+@dataclass
+class Result:
+    status: Status
+    values: dict[Var, float] = field(default_factory=dict)
+    objective: float | None = None
+    solve_ms: float = 0.0
+    message: str = ""
+
+
+class Backend(Protocol):
+    """One lowering of the planning model to one kind of solver."""
+
+    name: str
+
+    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
+        """Solve ``model``; with ``optimise`` false, any plan will do."""
+        ...
+
+    def export(self, model: Model, path: str) -> None:
+        """Write the lowered model in a format chosen by the file's suffix."""
+        ...

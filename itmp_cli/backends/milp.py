@@ -1,0 +1,169 @@
+"""MILP lowering through PuLP: each implication gets its own big-M from the variables' bounds."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+import warnings
+from pathlib import Path
+from typing import Iterator
+
+import pulp
+
+from ..model.core import Constraint, Literal, Model, Sense, Var, VarKind
+from .base import Result, Status
+
+
+@contextlib.contextmanager
+def _stdout_silenced() -> Iterator[None]:
+    """Keep native solver banners (HiGHS prints one even when asked not to) off our stdout."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def _literal(lit: Literal, pv: dict[Var, pulp.LpVariable]) -> pulp.LpAffineExpression:
+    v = pv[lit.var]
+    return v if lit.positive else 1 - v
+
+
+def _affine(expr, pv: dict[Var, pulp.LpVariable]) -> pulp.LpAffineExpression:
+    return pulp.lpSum(c * pv[v] for v, c in expr.terms) + expr.const
+
+
+class Lowering:
+    """The PuLP problem for a model, and the map from model variables to PuLP columns."""
+
+    def __init__(self, model: Model):
+        prob = pulp.LpProblem("itmp", pulp.LpMinimize)
+        pv: dict[Var, pulp.LpVariable] = {}
+        for v in model.variables:
+            cat = pulp.LpBinary if v.kind is VarKind.BINARY else pulp.LpContinuous
+            pv[v] = prob.add_variable(v.name, v.lo, v.hi, cat=cat)
+        rows = 0
+
+        def add(row, name_hint: str) -> None:
+            nonlocal rows
+            rows += 1
+            prob.addConstraint(row, name=f"{name_hint}_{rows}")
+
+        for c in model.constraints:
+            add(self._row(_affine(c.expr, pv), c.sense), "lin")
+        for imp in model.implications:
+            for row in self._big_m(imp.literal, imp.constraint, pv):
+                add(row, "imp")
+        for clause in model.clauses:
+            if clause.literals:
+                add(pulp.lpSum(_literal(lit, pv) for lit in clause.literals) >= 1, "or")
+            else:  # the empty clause: an unsatisfiable row over a fixed column
+                zero = prob.add_variable("empty_clause", 0, 0)
+                add(zero >= 1, "false")
+        prob.setObjective(_affine(model.objective, pv))
+        self.problem, self.columns = prob, pv
+
+    @staticmethod
+    def _row(expr: pulp.LpAffineExpression, sense: Sense):
+        return {Sense.LE: expr <= 0, Sense.GE: expr >= 0, Sense.EQ: expr == 0}[sense]
+
+    @staticmethod
+    def _big_m(lit: Literal, con: Constraint, pv: dict[Var, pulp.LpVariable]):
+        """``lit => expr (sense) 0`` as rows ``expr <= M (1 - lit)`` with the tightest M the bounds allow."""
+        lo, hi = con.expr.bounds()
+        expr = _affine(con.expr, pv)
+        off = 1 - _literal(lit, pv)
+        if con.sense in (Sense.LE, Sense.EQ) and hi > 0:
+            yield expr <= hi * off
+        if con.sense in (Sense.GE, Sense.EQ) and lo < 0:
+            yield expr >= lo * off
+
+
+class MilpBackend:
+    """CBC (bundled with PuLP) or HiGHS (through highspy)."""
+
+    def __init__(self, solver: str):
+        self.name = solver
+
+    def _solver(self, time_limit: float | None, mip: bool = True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if self.name == "cbc":
+                return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip)
+            return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip)
+
+    def _run(self, prob: pulp.LpProblem, solver) -> None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            with _stdout_silenced():
+                prob.solve(solver)
+
+    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
+        lowering = Lowering(model)
+        prob = lowering.problem
+        if not optimise:
+            prob.setObjective(pulp.LpAffineExpression())
+        started = time.perf_counter()
+        try:
+            self._run(prob, self._solver(time_limit))
+        except pulp.PulpSolverError as e:
+            return Result(Status.ERROR, message=str(e), solve_ms=_ms(started))
+        status = _status(prob)
+        if not status.has_plan:
+            return Result(status, solve_ms=_ms(started))
+        if not optimise:
+            status = Status.FEASIBLE
+        values = self._polished(lowering, model)
+        objective = model.objective.value(values)
+        return Result(status, values, objective, _ms(started))
+
+    def _polished(self, lowering: Lowering, model: Model) -> dict[Var, float]:
+        """Fix the binaries at their rounded values and re-solve the LP.
+
+        A binary the solver reports as 0.999999 lets a big-M row slip by M·1e-6;
+        the LP with the discrete choices fixed gives the continuous values exactly.
+        """
+        pv = lowering.columns
+        raw = {v: (pv[v].varValue or 0.0) for v in model.variables}
+        for v in model.binaries:
+            r = float(round(raw[v]))
+            pv[v].lowBound = pv[v].upBound = r
+        self._run(lowering.problem, self._solver(None, mip=False))
+        if lowering.problem.status != pulp.LpStatusOptimal:
+            return {v: (float(round(raw[v])) if v.kind is VarKind.BINARY else raw[v]) for v in model.variables}
+        return {v: (pv[v].varValue or 0.0) for v in model.variables}
+
+    def export(self, model: Model, path: str) -> None:
+        prob = Lowering(model).problem
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if Path(path).suffix.lower() == ".mps":
+                prob.writeMPS(path)
+            else:
+                prob.writeLP(path)
+
+
+def _ms(started: float) -> float:
+    return (time.perf_counter() - started) * 1000.0
+
+
+def _status(prob: pulp.LpProblem) -> Status:
+    """PuLP says 'Optimal' also after a time limit with an incumbent; sol_status tells them apart."""
+    sol = getattr(prob, "sol_status", None)
+    if sol == pulp.LpSolutionOptimal:
+        return Status.OPTIMAL
+    if sol == pulp.LpSolutionIntegerFeasible:
+        return Status.FEASIBLE
+    if sol == pulp.LpSolutionInfeasible or prob.status == pulp.LpStatusInfeasible:
+        return Status.INFEASIBLE
+    if sol == pulp.LpSolutionUnbounded or prob.status == pulp.LpStatusUnbounded:
+        return Status.ERROR  # every variable is bounded, so this is a solver fault
+    if prob.status == pulp.LpStatusOptimal:
+        return Status.OPTIMAL
+    return Status.NO_SOLUTION

@@ -1,0 +1,181 @@
+"""The command line. Thin: parse options, call the library, print, map errors to exit codes.
+
+stdout carries only the result; warnings, progress and errors go to stderr.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Iterator, Optional
+
+import typer
+from rich.console import Console
+
+from . import __version__
+from .diagnose import check_references, warnings_for
+from .errors import InputError, ItmpError, VerificationError
+from .io_util import write_atomic, write_atomic_with
+from .planner import Planner, Request
+from .render import FORMATS
+from .spec import ast, format_formula, load_formula
+from .verify import verify_plan
+from .world import World, load_world
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Optimized integrated task and motion planning: CLTLB(D) missions to optimal waypoint plans.",
+)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+class Objective(str, Enum):
+    manhattan = "manhattan"
+    feasible = "feasible"
+    waypoints = "waypoints"
+
+
+class Solver(str, Enum):
+    cbc = "cbc"
+    highs = "highs"
+
+
+class Format(str, Enum):
+    table = "table"
+    json = "json"
+    csv = "csv"
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"itmp {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+) -> None:
+    """itmp plans robot missions written in CLTLB(D)."""
+
+
+def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission, World | None]:
+    mission = load_formula(spec)
+    world = None
+    if world_path is not None:
+        world = load_world(world_path)
+        check_references(mission, world, spec.read_text(encoding="utf-8"))
+    if not quiet:
+        for warning in warnings_for(mission):
+            err.print(f"warning: {warning}", markup=False)
+    return mission, world
+
+
+@contextlib.contextmanager
+def _reported() -> Iterator[None]:
+    """Turn every error into a message on stderr and its exit code; never a traceback."""
+    try:
+        yield
+    except ItmpError as e:
+        err.print(f"error: {e}", markup=False)
+        raise typer.Exit(e.exit_code) from None
+    except KeyboardInterrupt:
+        err.print("interrupted", markup=False)
+        raise typer.Exit(130) from None
+    except (typer.Exit, typer.Abort):
+        raise
+    except Exception as e:  # a bug of ours: say so plainly
+        if os.environ.get("ITMP_DEBUG"):
+            raise
+        err.print(f"internal error: {type(e).__name__}: {e} (set ITMP_DEBUG=1 for a traceback)", markup=False)
+        raise typer.Exit(3) from None
+
+
+@app.command()
+def plan(
+    spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text)."),
+    world: Path = typer.Argument(..., help="World file (YAML)."),
+    objective: Objective = typer.Option(Objective.manhattan, help="What to minimise."),
+    horizon: Optional[int] = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
+    max_horizon: int = typer.Option(30, min=1, help="Largest K the automatic horizon search tries."),
+    solver: Solver = typer.Option(Solver.cbc, help="Solver to use."),
+    time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
+    format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
+    export_model: Optional[Path] = typer.Option(None, help="Write the final model as FILE.lp or FILE.mps."),
+    no_timing: bool = typer.Option(False, "--no-timing", help="Leave out build and solve times."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
+) -> None:
+    """Plan a mission: parse, encode, solve, check, print the waypoints."""
+    with _reported():
+        if export_model is not None and export_model.suffix.lower() not in (".lp", ".mps"):
+            raise InputError(f"--export-model needs a .lp or .mps file name, got '{export_model}'")
+        mission, w = _load(spec, world, quiet)
+        request = Request(objective.value, horizon, max_horizon, solver.value, time_limit)
+        show = not quiet and sys.stderr.isatty()
+        with err.status("planning") if show else contextlib.nullcontext() as status:
+            progress = (lambda msg: status.update(msg)) if show else None
+            planner = Planner(mission, w, request, progress)
+            result = planner.plan()
+        if export_model is not None and planner.last is not None:
+            model = planner.last.encoding.model
+            write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
+        text = FORMATS[format.value](result.to_json(timing=not no_timing))
+        _emit(text, output)
+
+
+@app.command()
+def check(
+    spec: Path = typer.Argument(..., help="Mission file."),
+    world: Optional[Path] = typer.Argument(None, help="World file; when given, the names the mission uses are checked too."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
+) -> None:
+    """Parse and validate; print the normalised formula."""
+    with _reported():
+        mission, _ = _load(spec, world, quiet)
+        typer.echo(format_formula(mission.formula))
+
+
+@app.command()
+def verify(
+    spec: Path = typer.Argument(..., help="Mission file."),
+    world: Path = typer.Argument(..., help="World file."),
+    plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan as written by 'itmp plan --format json'."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
+) -> None:
+    """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid)."""
+    with _reported():
+        mission, w = _load(spec, world, quiet)
+        try:
+            data = json.loads(plan_file.read_text(encoding="utf-8"))
+        except OSError as e:
+            raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+        if not isinstance(data, dict):
+            raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
+        violations = verify_plan(mission.formula, w, data)
+        if violations:
+            raise VerificationError(f"{plan_file}: the plan is invalid", [f"k={v.k}: {v.message}" for v in violations])
+        typer.echo(f"{plan_file}: valid")
+
+
+def _emit(text: str, output: Path | None) -> None:
+    if output is None:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        try:
+            write_atomic(output, text)
+        except OSError as e:
+            raise InputError(f"cannot write {output}: {e.strerror}") from None
+
+
+def main() -> None:
+    app()

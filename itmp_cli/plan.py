@@ -1,0 +1,78 @@
+"""Plans: the waypoint trace a solve produced, and its JSON form (docs/output.md)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+DECIMALS = 3
+
+
+def rounded(value: float) -> float:
+    """Fixed rounding for output; never prints -0.0."""
+    r = round(float(value), DECIMALS)
+    return 0.0 if r == 0 else r
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    k: int
+    primitive: str  # Start, GoTo, PickUp, DropOff, Stay
+    x: float
+    y: float
+    theta: float
+    carrying: int | None
+    objects: dict[int, tuple[float, float]]
+    object: int | None = None
+    target: tuple[float, float] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "k": self.k,
+            "primitive": self.primitive,
+            "object": self.object,
+            "target": None if self.target is None else [rounded(self.target[0]), rounded(self.target[1])],
+            "x": rounded(self.x),
+            "y": rounded(self.y),
+            "theta": rounded(self.theta),
+            "carrying": self.carrying,
+            "objects": {str(j): [rounded(p[0]), rounded(p[1])] for j, p in sorted(self.objects.items())},
+        }
+
+
+@dataclass
+class Plan:
+    waypoints: list[Waypoint]
+    status: str
+    objective_kind: str
+    objective_value: float
+    solver: str
+    build_ms: float = 0.0
+    solve_ms: float = 0.0
+    tasks: list[tuple[int, str]] = field(default_factory=list)
+    verified: bool = False
+
+    @property
+    def horizon(self) -> int:
+        return len(self.waypoints) - 1
+
+    def to_json(self, timing: bool = True) -> dict[str, Any]:
+        solver: dict[str, Any] = {"name": self.solver}
+        if timing:
+            solver["build_ms"] = round(self.build_ms, 1)
+            solver["solve_ms"] = round(self.solve_ms, 1)
+        return {
+            "status": self.status,
+            "objective": {"kind": self.objective_kind, "value": rounded(self.objective_value)},
+            "horizon": self.horizon,
+            "solver": solver,
+            "verified": self.verified,
+            "waypoints": [w.to_json() for w in self.waypoints],
+            "tasks": [{"task": t, "k": k} for k, t in self.tasks],
+        }
+
+
+def dumps(data: dict[str, Any]) -> str:
+    """The one JSON spelling the tool prints: sorted keys, two-space indent, final newline."""
+    return json.dumps(data, sort_keys=True, indent=2, ensure_ascii=False) + "\n"

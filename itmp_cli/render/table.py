@@ -1,0 +1,54 @@
+"""The waypoint table, like the slides' result pages, drawn with rich."""
+
+from __future__ import annotations
+
+import io
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+
+from ..spec.format import format_number
+
+
+def _pt(p: list[float] | None) -> str:
+    return "" if p is None else f"({format_number(p[0])}, {format_number(p[1])})"
+
+
+def _primitive(w: dict[str, Any]) -> str:
+    name = w["primitive"]
+    if w["object"] is not None:
+        name += f"[{w['object']}]"
+    if w["primitive"] == "DropOff":
+        name += f" at {_pt(w['target'])}"
+    return name
+
+
+def render_table(plan: dict[str, Any]) -> str:
+    table = Table(title="Waypoints", title_justify="left")
+    for header, justify in (("k", "right"), ("primitive", "left"), ("x", "right"), ("y", "right"),
+                            ("θ", "right"), ("carrying", "right"), ("objects", "left")):
+        table.add_column(header, justify=justify)
+    for w in plan["waypoints"]:
+        objects = " ".join(f"{j}:{_pt(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
+        table.add_row(
+            str(w["k"]), _primitive(w), format_number(w["x"]), format_number(w["y"]), format_number(w["theta"]),
+            "" if w["carrying"] is None else str(w["carrying"]), objects,
+        )
+    out = io.StringIO()
+    console = Console(file=out, width=200, color_system=None, highlight=False, emoji=False)
+    console.print(table)
+    summary = [
+        ("objective", f"{plan['objective']['kind']} = {format_number(plan['objective']['value'])}"),
+        ("status", plan["status"]),
+        ("solver", plan["solver"]["name"]),
+        ("horizon", str(plan["horizon"])),
+        ("verified", "yes" if plan.get("verified") else "no"),
+        ("tasks", ", ".join(f"{t['task']} @ {t['k']}" for t in plan["tasks"]) or "none"),
+    ]
+    if "build_ms" in plan["solver"]:
+        summary.append(("time", f"build {plan['solver']['build_ms']:.1f} ms, solve {plan['solver']['solve_ms']:.1f} ms"))
+    width = max(len(k) for k, _ in summary)
+    lines = [line.rstrip() for line in out.getvalue().splitlines()]
+    lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,293 @@
+"""Typed, immutable syntax tree of CLTLB(D) missions.
+
+The tree is what the parser produces and what the formatter prints; the
+encoder and the checker both read it. Meanings are in docs/semantics.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator, Union
+
+
+# --------------------------------------------------------------------------- terms
+
+
+@dataclass(frozen=True, order=True)
+class StateVar:
+    """A scalar of the state at one instant: ``x``, ``y``, ``theta`` or ``obj[j].x``/``.y``."""
+
+    name: str  # "x", "y", "theta", "obj.x", "obj.y"
+    obj: int | None = None
+
+    def __str__(self) -> str:
+        if self.obj is None:
+            return self.name
+        return f"obj[{self.obj}].{self.name[-1]}"
+
+
+@dataclass(frozen=True, order=True)
+class Shifted:
+    """A state variable read ``shift`` instants away (``next`` is +1, ``prev`` is -1)."""
+
+    var: StateVar
+    shift: int = 0
+
+    def __str__(self) -> str:
+        text = str(self.var)
+        for _ in range(abs(self.shift)):
+            text = f"{'next' if self.shift > 0 else 'prev'}({text})"
+        return text
+
+
+@dataclass(frozen=True)
+class LinTerm:
+    """A linear term ``sum(coef * var) + const``, kept in a canonical sorted form."""
+
+    coefs: tuple[tuple[Shifted, float], ...] = ()
+    const: float = 0.0
+
+    @staticmethod
+    def of(coefs: dict[Shifted, float], const: float = 0.0) -> "LinTerm":
+        items = tuple(sorted((v, float(c)) for v, c in coefs.items() if c != 0))
+        return LinTerm(items, float(const))
+
+    @staticmethod
+    def constant(value: float) -> "LinTerm":
+        return LinTerm((), float(value))
+
+    @property
+    def is_constant(self) -> bool:
+        return not self.coefs
+
+    def _as_dict(self) -> dict[Shifted, float]:
+        return dict(self.coefs)
+
+    def __add__(self, other: "LinTerm") -> "LinTerm":
+        coefs = self._as_dict()
+        for v, c in other.coefs:
+            coefs[v] = coefs.get(v, 0.0) + c
+        return LinTerm.of(coefs, self.const + other.const)
+
+    def scale(self, factor: float) -> "LinTerm":
+        return LinTerm.of({v: c * factor for v, c in self.coefs}, self.const * factor)
+
+    def __sub__(self, other: "LinTerm") -> "LinTerm":
+        return self + other.scale(-1.0)
+
+    def shifted(self, by: int) -> "LinTerm":
+        return LinTerm.of({Shifted(v.var, v.shift + by): c for v, c in self.coefs}, self.const)
+
+
+# --------------------------------------------------------------------------- formulas
+
+
+@dataclass(frozen=True)
+class Point:
+    x: float
+    y: float
+
+
+Target = Union[Point, str]
+"""A place: literal coordinates, or the name of a location of the world."""
+
+
+@dataclass(frozen=True)
+class Bound:
+    """A closed window ``[lo, hi]`` of steps, relative to the instant of evaluation."""
+
+    lo: int
+    hi: int
+
+
+@dataclass(frozen=True)
+class Formula:
+    """Base class of all formula nodes."""
+
+    def children(self) -> tuple["Formula", ...]:
+        return ()
+
+    def walk(self) -> Iterator["Formula"]:
+        """Every node of the tree, parents before children."""
+        yield self
+        for child in self.children():
+            yield from child.walk()
+
+
+@dataclass(frozen=True)
+class Const(Formula):
+    value: bool
+
+
+# Tasks: events, true at the instant at which a primitive completes.
+
+
+@dataclass(frozen=True)
+class Task(Formula):
+    """Base class of task atoms."""
+
+
+@dataclass(frozen=True)
+class PickUp(Task):
+    obj: int
+
+
+@dataclass(frozen=True)
+class DropOff(Task):
+    obj: int
+    target: Target | None = None
+
+
+@dataclass(frozen=True)
+class GoTo(Task):
+    target: Target
+
+
+@dataclass(frozen=True)
+class GoHome(Task):
+    pass
+
+
+# State atoms.
+
+
+@dataclass(frozen=True)
+class Carrying(Formula):
+    obj: int
+
+
+@dataclass(frozen=True)
+class At(Formula):
+    target: Target
+
+
+@dataclass(frozen=True)
+class Home(Formula):
+    pass
+
+
+@dataclass(frozen=True)
+class In(Formula):
+    region: str
+
+
+COMPARATORS = ("<", "<=", "=", "!=", ">=", ">")
+
+
+@dataclass(frozen=True)
+class Relation(Formula):
+    lhs: LinTerm
+    op: str
+    rhs: LinTerm
+
+
+# Connectives.
+
+
+@dataclass(frozen=True)
+class Unary(Formula):
+    arg: Formula
+
+    def children(self) -> tuple[Formula, ...]:
+        return (self.arg,)
+
+
+@dataclass(frozen=True)
+class Binary(Formula):
+    left: Formula
+    right: Formula
+
+    def children(self) -> tuple[Formula, ...]:
+        return (self.left, self.right)
+
+
+@dataclass(frozen=True)
+class Not(Unary):
+    pass
+
+
+@dataclass(frozen=True)
+class Next(Unary):
+    """Strong next: false at the last instant."""
+
+
+@dataclass(frozen=True)
+class Prev(Unary):
+    """Strong previous: false at instant 0."""
+
+
+@dataclass(frozen=True)
+class Always(Unary):
+    bound: Bound | None = None
+
+
+@dataclass(frozen=True)
+class Eventually(Unary):
+    bound: Bound | None = None
+
+
+@dataclass(frozen=True)
+class Last(Unary):
+    """The argument holds at the final instant K."""
+
+
+@dataclass(frozen=True)
+class And(Binary):
+    pass
+
+
+@dataclass(frozen=True)
+class Or(Binary):
+    pass
+
+
+@dataclass(frozen=True)
+class Implies(Binary):
+    pass
+
+
+@dataclass(frozen=True)
+class Iff(Binary):
+    pass
+
+
+@dataclass(frozen=True)
+class Until(Binary):
+    bound: Bound | None = None
+
+
+@dataclass(frozen=True)
+class Since(Binary):
+    bound: Bound | None = None
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A parsed mission: the formula plus where it came from, for messages."""
+
+    formula: Formula
+    source: str = field(default="<spec>", compare=False)
+
+    def objects(self) -> set[int]:
+        """Object ids the mission mentions."""
+        ids: set[int] = set()
+        for node in self.formula.walk():
+            if isinstance(node, (PickUp, DropOff, Carrying)):
+                ids.add(node.obj)
+            elif isinstance(node, Relation):
+                for v, _ in node.lhs.coefs + node.rhs.coefs:
+                    if v.var.obj is not None:
+                        ids.add(v.var.obj)
+        return ids
+
+    def names(self) -> tuple[set[str], set[str]]:
+        """Location names and region names the mission mentions."""
+        locations: set[str] = set()
+        regions: set[str] = set()
+        for node in self.formula.walk():
+            target = getattr(node, "target", None)
+            if isinstance(target, str):
+                locations.add(target)
+            if isinstance(node, In):
+                regions.add(node.region)
+        return locations, regions

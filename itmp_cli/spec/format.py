@@ -1,0 +1,108 @@
+"""Syntax tree to canonical ASCII text, with the fewest parentheses that keep the meaning.
+
+``parse_formula(format_formula(f)) == f`` for every tree the parser builds.
+"""
+
+from __future__ import annotations
+
+from . import ast
+
+# Binding strength, loosest first; matches grammar/itmp.lark.
+_IFF, _IMPLIES, _OR, _AND, _TEMPORAL, _UNARY, _ATOM = range(7)
+
+
+def format_number(value: float) -> str:
+    """Shortest exact spelling: integers without a decimal point."""
+    if float(value).is_integer():
+        return str(int(value))
+    return repr(float(value))
+
+
+def _format_target(target: ast.Target, parens: bool) -> str:
+    if isinstance(target, str):
+        return target
+    text = f"{format_number(target.x)}, {format_number(target.y)}"
+    return f"({text})" if parens else text
+
+
+def _format_bound(bound: ast.Bound | None) -> str:
+    return "" if bound is None else f"[{bound.lo}, {bound.hi}]"
+
+
+def format_term(term: ast.LinTerm) -> str:
+    parts: list[str] = []
+    for var, coef in term.coefs:
+        sign = "-" if coef < 0 else "+"
+        magnitude = abs(coef)
+        body = str(var) if magnitude == 1 else f"{format_number(magnitude)} * {var}"
+        parts.append(f"{sign} {body}")
+    if term.const != 0 or not parts:
+        sign = "-" if term.const < 0 else "+"
+        parts.append(f"{sign} {format_number(abs(term.const))}")
+    text = " ".join(parts)
+    return text[2:] if text.startswith("+ ") else "-" + text[2:]
+
+
+def _atom_text(f: ast.Formula) -> str | None:
+    match f:
+        case ast.Const(value):
+            return "true" if value else "false"
+        case ast.PickUp(obj):
+            return f"PickUp[{obj}]"
+        case ast.DropOff(obj, None):
+            return f"DropOff[{obj}]"
+        case ast.DropOff(obj, target):
+            return f"DropOff[{obj}, {_format_target(target, parens=True)}]"
+        case ast.GoTo(target):
+            return f"GoTo({_format_target(target, parens=False)})"
+        case ast.GoHome():
+            return "GoHome"
+        case ast.Carrying(obj):
+            return f"carrying[{obj}]"
+        case ast.At(target):
+            return f"at({_format_target(target, parens=False)})"
+        case ast.Home():
+            return "home"
+        case ast.In(region):
+            return f"in({region})"
+        case ast.Relation(lhs, op, rhs):
+            return f"{format_term(lhs)} {op} {format_term(rhs)}"
+    return None
+
+
+_UNARY_SPELLING = {ast.Not: "!", ast.Next: "X ", ast.Prev: "Y ", ast.Last: "Last "}
+_BINARY = {
+    ast.Iff: ("<->", _IFF, "left"),
+    ast.Implies: ("->", _IMPLIES, "right"),
+    ast.Or: ("|", _OR, "left"),
+    ast.And: ("&", _AND, "left"),
+    ast.Until: ("U", _TEMPORAL, "right"),
+    ast.Since: ("S", _TEMPORAL, "right"),
+}
+
+
+def _format(f: ast.Formula, context: int) -> str:
+    atom = _atom_text(f)
+    if atom is not None:
+        level, text = _ATOM, atom
+    elif isinstance(f, (ast.Always, ast.Eventually)):
+        op = "G" if isinstance(f, ast.Always) else "F"
+        level, text = _UNARY, f"{op}{_format_bound(f.bound)} {_format(f.arg, _UNARY)}"
+    elif isinstance(f, ast.Unary):
+        level, text = _UNARY, _UNARY_SPELLING[type(f)] + _format(f.arg, _UNARY)
+    elif isinstance(f, ast.Binary):
+        symbol, level, assoc = _BINARY[type(f)]
+        bound = getattr(f, "bound", None)
+        # Operands of U and S are unary-level: 'a & b U c' means 'a & (b U c)'.
+        left_ctx = level + 1 if assoc == "right" or level == _TEMPORAL else level
+        right_ctx = level + 1 if assoc == "left" else level
+        if level == _TEMPORAL:
+            left_ctx = _UNARY
+        text = f"{_format(f.left, left_ctx)} {symbol}{_format_bound(bound)} {_format(f.right, right_ctx)}"
+    else:
+        raise TypeError(f"cannot format {f!r}")
+    return f"({text})" if level < context else text
+
+
+def format_formula(f: ast.Formula) -> str:
+    return _format(f, _IFF)

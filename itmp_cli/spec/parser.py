@@ -1,0 +1,327 @@
+"""Text to syntax tree: the Lark grammar, a transformer, and messages with carets."""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from ..errors import SourceLocation, SpecError
+from . import ast
+
+GRAMMAR_FILE = "itmp.lark"
+
+
+def grammar_text() -> str:
+    """The grammar shipped in the wheel, or the one of a source checkout."""
+    try:
+        return resources.files("itmp_cli.grammar").joinpath(GRAMMAR_FILE).read_text(encoding="utf-8")
+    except (ModuleNotFoundError, FileNotFoundError):
+        checkout = Path(__file__).resolve().parents[2] / "grammar" / GRAMMAR_FILE
+        return checkout.read_text(encoding="utf-8")
+
+
+@functools.cache
+def _parser() -> Lark:
+    return Lark(grammar_text(), parser="lalr", propagate_positions=True, maybe_placeholders=False)
+
+
+# Human spellings of the grammar's terminals, for "expected ..." messages.
+_TERMINAL_NAMES = {
+    "INT": "an integer",
+    "NUMBER": "a number",
+    "NAME": "a name",
+    "COMPARATOR": "a comparison (< <= = != >= >)",
+    "IFF": "'<->'",
+    "IMPLIES": "'->'",
+    "OR": "'|'",
+    "AND": "'&'",
+    "NOT": "'!'",
+    "UNTIL": "'U'",
+    "SINCE": "'S'",
+    "NEXT": "'X'",
+    "PREV": "'Y'",
+    "ALWAYS": "'G'",
+    "EVENTUALLY": "'F'",
+    "LAST": "'Last'",
+    "AXIS": "'x' or 'y'",
+    "$END": "end of input",
+}
+
+
+def _describe_terminal(name: str) -> str:
+    if name in _TERMINAL_NAMES:
+        return _TERMINAL_NAMES[name]
+    try:
+        pattern = _parser().get_terminal(name).pattern
+    except KeyError:
+        return name
+    return f"'{pattern.value}'" if pattern.type == "str" else name
+
+
+def _expected(names: set[str]) -> str:
+    described = sorted({_describe_terminal(n) for n in names if not n.startswith("__ANON")} | set())
+    if not described:
+        return "a formula"
+    if len(described) > 12:
+        return "a formula or term (" + ", ".join(described[:12]) + ", ...)"
+    return ", ".join(described)
+
+
+class _Location:
+    """Maps positions of a text to SourceLocations."""
+
+    def __init__(self, text: str, path: str):
+        self.lines = text.splitlines() or [""]
+        self.path = path
+
+    def at(self, line: int, column: int) -> SourceLocation:
+        text = self.lines[line - 1] if 0 < line <= len(self.lines) else ""
+        return SourceLocation(self.path, line, column, text)
+
+
+@v_args(inline=True)
+class _ToAst(Transformer):
+    """Builds the typed tree; semantic checks that need a position happen here."""
+
+    def __init__(self, where: _Location):
+        super().__init__()
+        self.where = where
+
+    def _error(self, message: str, meta_or_token) -> SpecError:
+        line = getattr(meta_or_token, "line", 1)
+        column = getattr(meta_or_token, "column", 1)
+        return SpecError(message, self.where.at(line, column))
+
+    def start(self, formula):
+        return formula
+
+    # ---- connectives
+    def iff(self, left, _op, right):
+        return ast.Iff(left, right)
+
+    def implies(self, left, _op, right):
+        return ast.Implies(left, right)
+
+    def disj(self, left, _op, right):
+        return ast.Or(left, right)
+
+    def conj(self, left, _op, right):
+        return ast.And(left, right)
+
+    def until(self, left, op, *rest):
+        bound, right = (rest[0], rest[1]) if len(rest) == 2 else (None, rest[0])
+        if isinstance(left, ast.Task) and bound is not None and bound.lo < 1:
+            raise self._error(
+                f"a task chain's step bound must start at 1 or later ([{bound.lo}, {bound.hi}]): "
+                "what follows a task comes strictly after it",
+                op,
+            )
+        return ast.Until(left, right, bound)
+
+    def since(self, left, _op, *rest):
+        bound, right = (rest[0], rest[1]) if len(rest) == 2 else (None, rest[0])
+        return ast.Since(left, right, bound)
+
+    def negation(self, _op, arg):
+        return ast.Not(arg)
+
+    def next(self, _op, arg):
+        return ast.Next(arg)
+
+    def prev(self, _op, arg):
+        return ast.Prev(arg)
+
+    def always(self, _op, *rest):
+        return ast.Always(rest[-1], rest[0] if len(rest) == 2 else None)
+
+    def eventually(self, _op, *rest):
+        return ast.Eventually(rest[-1], rest[0] if len(rest) == 2 else None)
+
+    def last(self, _op, arg):
+        return ast.Last(arg)
+
+    @v_args(meta=True)
+    def bound(self, meta, children):
+        lo, hi = children
+        if lo < 0 or hi < 0:
+            raise self._error(f"a step bound cannot be negative: [{lo}, {hi}]", meta)
+        if lo > hi:
+            raise self._error(f"inverted step bound [{lo}, {hi}]: the first number must not exceed the second", meta)
+        return ast.Bound(lo, hi)
+
+    def signed_int(self, token):
+        return int(token)
+
+    def neg_int(self, token):
+        return -int(token)
+
+    def signed_number(self, token):
+        return float(token)
+
+    def neg_number(self, token):
+        return -float(token)
+
+    def true(self):
+        return ast.Const(True)
+
+    def false(self):
+        return ast.Const(False)
+
+    # ---- atoms
+    def pickup(self, obj):
+        return ast.PickUp(int(obj))
+
+    def dropoff(self, obj, target=None):
+        return ast.DropOff(int(obj), target)
+
+    def goto(self, target):
+        return ast.GoTo(target)
+
+    def gohome(self):
+        return ast.GoHome()
+
+    def carrying(self, obj):
+        return ast.Carrying(int(obj))
+
+    def at(self, target):
+        return ast.At(target)
+
+    def home(self):
+        return ast.Home()
+
+    def inside(self, name):
+        return ast.In(str(name))
+
+    def point(self, x, y):
+        return ast.Point(x, y)
+
+    coords = point
+
+    def NAME(self, token):
+        return str(token)
+
+    def relation(self, lhs, op, rhs):
+        return ast.Relation(lhs, str(op), rhs)
+
+    # ---- linear terms
+    def number(self, token):
+        return ast.LinTerm.constant(float(token))
+
+    def neg(self, term):
+        return term.scale(-1.0)
+
+    def add(self, a, b):
+        return a + b
+
+    def sub(self, a, b):
+        return a - b
+
+    @v_args(meta=True)
+    def mul(self, meta, children):
+        a, b = children
+        if not a.is_constant and not b.is_constant:
+            raise self._error("a product of two variables is not linear; one factor must be a number", meta)
+        if a.is_constant:
+            return b.scale(a.const)
+        return a.scale(b.const)
+
+    @v_args(meta=True)
+    def div(self, meta, children):
+        a, b = children
+        if not b.is_constant:
+            raise self._error("division by a variable is not linear; divide by a number", meta)
+        if b.const == 0:
+            raise self._error("division by zero", meta)
+        return a.scale(1.0 / b.const)
+
+    def _var(self, name: str, obj: int | None = None):
+        return ast.LinTerm.of({ast.Shifted(ast.StateVar(name, obj)): 1.0})
+
+    def var_x(self):
+        return self._var("x")
+
+    def var_y(self):
+        return self._var("y")
+
+    def var_theta(self):
+        return self._var("theta")
+
+    def var_obj(self, obj, axis):
+        return self._var(f"obj.{axis}", int(obj))
+
+    def shift_next(self, term):
+        return term.shifted(+1)
+
+    def shift_prev(self, term):
+        return term.shifted(-1)
+
+
+def _strip_comments(text: str) -> str:
+    return "\n".join(line.split("#", 1)[0] for line in text.splitlines())
+
+
+def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
+    """Parse a mission text; raises SpecError with file:line:col and a caret."""
+    where = _Location(text, path)
+    if not _strip_comments(text).strip():
+        raise SpecError("the spec is empty: write a formula such as 'F GoHome'", where.at(1, 1))
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedCharacters as e:
+        raise SpecError(
+            f"unexpected character {text[e.pos_in_stream]!r}; expected {_expected(set(e.allowed or ()))}",
+            where.at(e.line, e.column),
+        ) from None
+    except UnexpectedEOF as e:
+        last = len(where.lines)
+        raise SpecError(
+            f"unexpected end of input; expected {_expected(set(e.expected))}",
+            where.at(last, len(where.lines[-1]) + 1),
+        ) from None
+    except UnexpectedToken as e:
+        if e.token.type == "$END":
+            last = len(where.lines)
+            raise SpecError(
+                f"unexpected end of input; expected {_expected(set(e.accepts or e.expected))}",
+                where.at(last, len(where.lines[-1].rstrip()) + 1),
+            ) from None
+        raise SpecError(
+            f"unexpected {e.token.value!r}; expected {_expected(set(e.accepts or e.expected))}",
+            where.at(e.line, e.column),
+        ) from None
+    except UnexpectedInput as e:  # any other lexer or parser complaint
+        raise SpecError(f"syntax error: {e}", where.at(getattr(e, "line", 1), getattr(e, "column", 1))) from None
+    try:
+        return _ToAst(where).transform(tree)
+    except VisitError as e:
+        if isinstance(e.orig_exc, SpecError):
+            raise e.orig_exc from None
+        raise
+
+
+def decode_spec(data: bytes, path: str) -> str:
+    """Decode spec bytes as UTF-8, reporting the line and column of the first bad byte."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        before = data[: e.start].decode("utf-8", errors="replace")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        raise SpecError(
+            f"the spec is not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})",
+            SourceLocation(path, line, column),
+        ) from None
+
+
+def load_formula(path: str | Path) -> ast.Mission:
+    """Read and parse a mission file."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise SpecError(f"cannot read the spec: {e.strerror}", SourceLocation(str(p), 1, 1)) from None
+    return ast.Mission(parse_formula(decode_spec(data, str(p)), str(p)), str(p))

@@ -1,0 +1,284 @@
+"""World files: pydantic models, safe YAML loading, and messages that name the field and line."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .errors import SourceLocation, WorldError
+
+DEFAULT_APPROACH = (0.0, 90.0, 180.0, 270.0)
+HOME = "home"
+"""Target name that always means the robot's home."""
+
+
+class FieldProblem(ValueError):
+    """A cross-field inconsistency, tied to the field at ``loc`` so the message can point at its line."""
+
+    def __init__(self, loc: tuple[str | int, ...], message: str):
+        super().__init__(message)
+        self.loc = loc
+
+
+def normalise_heading(degrees: float) -> float:
+    """Heading in [0, 360)."""
+    value = math.fmod(float(degrees), 360.0)
+    return value + 360.0 if value < 0 else value
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+Coordinate = Annotated[float, Field(allow_inf_nan=False)]
+Point2 = tuple[Coordinate, Coordinate]
+
+
+class Interval(_Strict):
+    """A closed interval lo <= hi, written ``[lo, hi]``."""
+
+    lo: Coordinate
+    hi: Coordinate
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_pair(cls, value: Any) -> Any:
+        if isinstance(value, (list, tuple)):
+            if len(value) != 2:
+                raise ValueError(f"an interval is [lo, hi], got {len(value)} numbers")
+            return {"lo": value[0], "hi": value[1]}
+        return value
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Interval":
+        if self.lo >= self.hi:
+            raise ValueError(f"inverted or empty interval [{self.lo:g}, {self.hi:g}]: lo must be below hi")
+        return self
+
+    def contains(self, v: float, margin: float = 0.0) -> bool:
+        return self.lo - margin <= v <= self.hi + margin
+
+
+class Rect(_Strict):
+    """An axis-aligned rectangle."""
+
+    x: Interval
+    y: Interval
+
+    def contains(self, p: tuple[float, float], margin: float = 0.0) -> bool:
+        return self.x.contains(p[0], margin) and self.y.contains(p[1], margin)
+
+    def strictly_contains(self, p: tuple[float, float]) -> bool:
+        return self.x.lo < p[0] < self.x.hi and self.y.lo < p[1] < self.y.hi
+
+    def inflated(self, by: float) -> "Rect":
+        return Rect(x=Interval(lo=self.x.lo - by, hi=self.x.hi + by), y=Interval(lo=self.y.lo - by, hi=self.y.hi + by))
+
+
+class Robot(_Strict):
+    name: str = "robot"
+    start: Point2
+    heading: Coordinate = 0.0
+    home: Point2 | None = None
+    size: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+
+    @property
+    def clearance(self) -> float:
+        """Half the footprint's side: how far the reference point stays from obstacles."""
+        return self.size / 2
+
+    @property
+    def home_point(self) -> tuple[float, float]:
+        return self.home if self.home is not None else self.start
+
+
+class WorldObject(_Strict):
+    id: Annotated[int, Field(ge=0)]
+    position: Point2
+    approach: tuple[Coordinate, ...] = DEFAULT_APPROACH
+
+    @field_validator("approach")
+    @classmethod
+    def _headings(cls, value: tuple[float, ...]) -> tuple[float, ...]:
+        if not value:
+            raise ValueError("give at least one approach heading")
+        normalised = tuple(sorted({normalise_heading(h) for h in value}))
+        return normalised
+
+
+class Obstacle(Rect):
+    name: str
+
+
+class World(_Strict):
+    workspace: Rect
+    robot: Robot
+    objects: tuple[WorldObject, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
+    locations: dict[str, Point2] = {}
+    regions: dict[str, Rect] = {}
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "World":
+        seen_ids: set[int] = set()
+        for i, o in enumerate(self.objects):
+            if o.id in seen_ids:
+                raise FieldProblem(("objects", i, "id"), f"duplicate object id {o.id}")
+            seen_ids.add(o.id)
+        seen_names: set[str] = set()
+        for i, ob in enumerate(self.obstacles):
+            if ob.name in seen_names:
+                raise FieldProblem(("obstacles", i, "name"), f"duplicate obstacle name '{ob.name}'")
+            seen_names.add(ob.name)
+        if HOME in self.locations:
+            raise FieldProblem(("locations", HOME), f"'{HOME}' is reserved for the robot's home; set robot.home instead")
+        points = [(("robot", "start"), self.robot.start)]
+        if self.robot.home is not None:
+            points.append((("robot", "home"), self.robot.home))
+        for loc, p in points:
+            if not self.workspace.contains(p):
+                raise FieldProblem(loc, f"{_pt(p)} lies outside the workspace")
+            for ob in self.obstacles:
+                if ob.inflated(self.robot.clearance).strictly_contains(p):
+                    raise FieldProblem(
+                        loc,
+                        f"{_pt(p)} lies inside obstacle '{ob.name}' inflated by the robot's clearance "
+                        f"{self.robot.clearance:g}",
+                    )
+        return self
+
+    # ---- derived facts the encoder and the checker both need
+    def object(self, obj_id: int) -> WorldObject:
+        for o in self.objects:
+            if o.id == obj_id:
+                return o
+        raise KeyError(obj_id)
+
+    def headings(self) -> tuple[float, ...]:
+        """The finite set of headings a pose can take: the four axes, the start and all approaches."""
+        hs = {normalise_heading(self.robot.heading), *DEFAULT_APPROACH}
+        for o in self.objects:
+            hs.update(o.approach)
+        return tuple(sorted(hs))
+
+    def point(self, target: tuple[float, float] | str) -> tuple[float, float]:
+        """Coordinates of a literal point or a named location (``home`` is the robot's home)."""
+        if isinstance(target, str):
+            return self.robot.home_point if target == HOME else self.locations[target]
+        return target
+
+    def inflated_obstacles(self) -> list[tuple[str, Rect]]:
+        return [(o.name, o.inflated(self.robot.clearance)) for o in self.obstacles]
+
+
+def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
+    """Vector from the robot's reference point to what it faces: (size/2)(cos θ, sin θ), snapped on the axes."""
+    rad = math.radians(heading_deg)
+    c, s = math.cos(rad), math.sin(rad)
+    c = round(c) if abs(c - round(c)) < 1e-12 else c
+    s = round(s) if abs(s - round(s)) < 1e-12 else s
+    return (size / 2 * c, size / 2 * s)
+
+
+def _pt(p: tuple[float, float]) -> str:
+    return f"({p[0]:g}, {p[1]:g})"
+
+
+# --------------------------------------------------------------------------- loading
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """Safe loader that rejects duplicate mapping keys instead of keeping the last one."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _node_at(root: yaml.Node | None, loc: tuple[Any, ...]) -> yaml.Node | None:
+    """The YAML node that a pydantic error location points at, as deep as it can be followed."""
+    node = root
+    for part in loc:
+        if isinstance(node, yaml.MappingNode):
+            nxt = next((v for k, v in node.value if k.value == str(part)), None)
+            if nxt is None:
+                nxt = next((k for k, _ in node.value if k.value == str(part)), None)
+                return nxt or node
+            node = nxt
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and part < len(node.value):
+            node = node.value[part]
+        else:
+            break
+    return node
+
+
+def _format_loc(loc: tuple[Any, ...]) -> str:
+    text = ""
+    for part in loc:
+        if isinstance(part, int):
+            text += f"[{part}]"
+        elif part in ("lo", "hi") and text:
+            text += f"[{0 if part == 'lo' else 1}]"
+        else:
+            text += ("." if text else "") + str(part)
+    return text or "(top level)"
+
+
+def parse_world(text: str, path: str = "<world>") -> World:
+    """Validate a world given as YAML text; raises WorldError naming the field and line."""
+    lines = text.splitlines()
+
+    def where(mark) -> SourceLocation:
+        line = mark.line + 1
+        return SourceLocation(path, line, mark.column + 1, lines[mark.line] if mark.line < len(lines) else "")
+
+    try:
+        root = yaml.compose(text, Loader=_UniqueKeyLoader)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        raise WorldError(f"invalid YAML: {e.problem or e}", where(mark) if mark else None) from None
+    except yaml.YAMLError as e:
+        raise WorldError(f"invalid YAML: {e}", SourceLocation(path, 1, 1)) from None
+    if not isinstance(data, dict):
+        raise WorldError("a world file is a mapping with workspace, robot, objects, obstacles, ...", SourceLocation(path, 1, 1))
+    try:
+        return World.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+        problem = (err.get("ctx") or {}).get("error")
+        if isinstance(problem, FieldProblem):
+            loc = loc + problem.loc
+        node = _node_at(root, loc)
+        location = where(node.start_mark) if node is not None else SourceLocation(path, 1, 1)
+        message = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            message = f"unknown key '{loc[-1]}'"
+            loc = loc[:-1]
+        more = f" (and {e.error_count() - 1} more problem(s))" if e.error_count() > 1 else ""
+        raise WorldError(f"{_format_loc(loc)}: {message}{more}", location) from None
+
+
+def load_world(path: str | Path) -> World:
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise WorldError(f"cannot read the world file: {e.strerror}", SourceLocation(str(p), 1, 1)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise WorldError(f"the world file is not UTF-8 text (offset {e.start})", SourceLocation(str(p), 1, 1)) from None
+    return parse_world(text, str(p))
