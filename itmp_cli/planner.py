@@ -148,15 +148,14 @@ class Planner:
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,
         )
-        data = plan.to_json(timing=False)
-        violations = verify_plan(self.mission.formula, self.world, data)
+        plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
+        violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
         if violations:
             raise VerificationError(
                 "internal error: the solver's plan failed the independent check (please report this)",
                 [f"k={v.k}: {v.message}" for v in violations],
             )
         plan.verified = True
-        plan.tasks = trace_tasks(self.mission.formula, self.world, data)
         return plan
 
 

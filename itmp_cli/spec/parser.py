@@ -63,7 +63,7 @@ def _describe_terminal(name: str) -> str:
 
 
 def _expected(names: set[str]) -> str:
-    described = sorted({_describe_terminal(n) for n in names if not n.startswith("__ANON")} | set())
+    described = sorted({_describe_terminal(n) for n in names if not n.startswith("__ANON")})
     if not described:
         return "a formula"
     if len(described) > 12:
@@ -289,8 +289,9 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
                 f"unexpected end of input; expected {_expected(set(e.accepts or e.expected))}",
                 where.at(last, len(where.lines[-1].rstrip()) + 1),
             ) from None
+        what = "unknown atom" if e.token.type == "NAME" else "unexpected"
         raise SpecError(
-            f"unexpected {e.token.value!r}; expected {_expected(set(e.accepts or e.expected))}",
+            f"{what} {e.token.value!r}; expected {_expected(set(e.accepts or e.expected))}",
             where.at(e.line, e.column),
         ) from None
     except UnexpectedInput as e:  # any other lexer or parser complaint

@@ -1,0 +1,571 @@
+"""Independent plan checker: re-derives from docs/semantics.md, without the encoder, that a plan is sound.
+
+Nothing here is shared with the MILP encoder on purpose: the checker reads the printed
+waypoints, replays every step against the primitives' rules and the exact obstacle
+geometry, and evaluates the mission by direct recursion over the instants 0..K.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .spec import ast
+from .spec.format import format_formula, format_number
+from .world import HOME, World, normalise_heading, pose_offset
+
+TOLERANCE = 0.01
+PRIMITIVES = ("Start", "GoTo", "PickUp", "DropOff", "Stay")
+OBJECTIVE_KINDS = ("manhattan", "waypoints", "feasible")
+WAYPOINT_KEYS = ("carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y")
+
+XY = tuple[float, float]
+
+
+@dataclass(frozen=True, order=True)
+class Violation:
+    """One reason a plan is rejected; ordering by instant makes reports read along the trace."""
+
+    k: int  # instant, or the instant a step ends at; -1 for whole-plan problems
+    kind: str  # workspace, collision, primitive, object, spec, objective, format
+    message: str
+
+
+class PlanFormatError(ValueError):
+    """The plan dict does not have the shape of docs/output.md, so nothing else can be checked."""
+
+    def __init__(self, k: int, message: str):
+        super().__init__(message)
+        self.k = k
+
+
+@dataclass(frozen=True)
+class _State:
+    """One waypoint: the state at instant k and the primitive of the step that ended there."""
+
+    k: int
+    primitive: str
+    object: int | None
+    target: XY | None
+    x: float
+    y: float
+    theta: float
+    carrying: int | None
+    objects: dict[int, XY]
+
+    @property
+    def position(self) -> XY:
+        return (self.x, self.y)
+
+
+@dataclass(frozen=True)
+class _Trace:
+    states: tuple[_State, ...]
+    objective_kind: str
+    objective_value: float
+
+    @property
+    def horizon(self) -> int:
+        return len(self.states) - 1
+
+
+# --------------------------------------------------------------------------- reading the plan
+
+
+def _number(value: Any, k: int, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise PlanFormatError(k, f"{what} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _optional_id(value: Any, k: int, what: str) -> int | None:
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
+        raise PlanFormatError(k, f"{what} must be an object id or null, got {value!r}")
+    return value
+
+
+def _pair(value: Any, k: int, what: str) -> XY:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise PlanFormatError(k, f"{what} must be [x, y], got {value!r}")
+    return (_number(value[0], k, what), _number(value[1], k, what))
+
+
+def _read_waypoint(raw: Any, k: int) -> _State:
+    if not isinstance(raw, dict):
+        raise PlanFormatError(k, f"waypoint {k} is not a JSON object")
+    missing = [key for key in WAYPOINT_KEYS if key not in raw]
+    if missing:
+        raise PlanFormatError(k, f"waypoint {k} lacks {', '.join(missing)}")
+    if isinstance(raw["k"], bool) or not isinstance(raw["k"], int) or raw["k"] != k:
+        raise PlanFormatError(k, f"waypoints must be numbered 0..K in order: position {k} holds k={raw['k']!r}")
+    primitive = raw["primitive"]
+    if primitive not in PRIMITIVES:
+        raise PlanFormatError(k, f"waypoint {k}: unknown primitive {primitive!r} (one of {', '.join(PRIMITIVES)})")
+    if (k == 0) != (primitive == "Start"):
+        raise PlanFormatError(k, f"waypoint {k}: 'Start' is the primitive of waypoint 0 and of no other")
+    obj = _optional_id(raw["object"], k, f"waypoint {k}: object")
+    if (obj is None) == (primitive in ("PickUp", "DropOff")):
+        raise PlanFormatError(k, f"waypoint {k}: {primitive} {'needs' if obj is None else 'takes no'} object id")
+    objects = raw["objects"]
+    if not isinstance(objects, dict) or not all(isinstance(i, str) and i.isascii() and i.isdigit() for i in objects):
+        raise PlanFormatError(k, f"waypoint {k}: objects must map object ids to [x, y]")
+    return _State(
+        k=k,
+        primitive=primitive,
+        object=obj,
+        target=None if raw["target"] is None else _pair(raw["target"], k, f"waypoint {k}: target"),
+        x=_number(raw["x"], k, f"waypoint {k}: x"),
+        y=_number(raw["y"], k, f"waypoint {k}: y"),
+        theta=_number(raw["theta"], k, f"waypoint {k}: theta"),
+        carrying=_optional_id(raw["carrying"], k, f"waypoint {k}: carrying"),
+        objects={int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()},
+    )
+
+
+def _read_trace(plan: Any) -> _Trace:
+    if not isinstance(plan, dict):
+        raise PlanFormatError(-1, "the plan is not a JSON object")
+    missing = [key for key in ("horizon", "objective", "waypoints") if key not in plan]
+    if missing:
+        raise PlanFormatError(-1, f"the plan lacks {', '.join(missing)}")
+    horizon, waypoints, objective = plan["horizon"], plan["waypoints"], plan["objective"]
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0:
+        raise PlanFormatError(-1, f"horizon must be a non-negative integer, got {horizon!r}")
+    if not isinstance(waypoints, list) or len(waypoints) != horizon + 1:
+        count = len(waypoints) if isinstance(waypoints, list) else "no list of"
+        raise PlanFormatError(-1, f"horizon {horizon} needs {horizon + 1} waypoints (0..{horizon}), got {count}")
+    if not isinstance(objective, dict) or objective.get("kind") not in OBJECTIVE_KINDS:
+        kinds = " | ".join(OBJECTIVE_KINDS)
+        raise PlanFormatError(-1, f"objective must be {{kind: {kinds}, value}}, got {objective!r}")
+    value = _number(objective.get("value"), -1, "objective.value")
+    return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value)
+
+
+# --------------------------------------------------------------------------- comparisons within τ
+
+
+def _close(a: XY, b: XY) -> bool:
+    return abs(a[0] - b[0]) <= TOLERANCE and abs(a[1] - b[1]) <= TOLERANCE
+
+
+def _same_heading(a: float, b: float) -> bool:
+    gap = abs(normalise_heading(a) - normalise_heading(b))
+    return min(gap, 360.0 - gap) <= TOLERANCE
+
+
+def _heading_in(heading: float, allowed: tuple[float, ...]) -> bool:
+    return any(_same_heading(heading, h) for h in allowed)
+
+
+def _front(state: _State, world: World) -> XY:
+    """The point the robot faces, where a carried or picked object sits."""
+    dx, dy = pose_offset(world.robot.size, state.theta)
+    return (state.x + dx, state.y + dy)
+
+
+def _pt(p: XY) -> str:
+    return f"({format_number(round(p[0], 3))}, {format_number(round(p[1], 3))})"
+
+
+def _deg(heading: float) -> str:
+    return format_number(round(heading, 3))
+
+
+def _holding(obj: int | None) -> str:
+    return "empty-handed" if obj is None else f"carrying object {obj}"
+
+
+# --------------------------------------------------------------------------- geometry and primitives
+
+
+def _check_start(trace: _Trace, world: World) -> list[Violation]:
+    """Waypoint 0 must be the world's initial state, or the plan solves another problem."""
+    first, robot = trace.states[0], world.robot
+    found: list[Violation] = []
+    if not _close(first.position, robot.start) or not _same_heading(first.theta, robot.heading):
+        found.append(Violation(0, "primitive", f"waypoint 0 is {_pt(first.position)} facing {_deg(first.theta)}, "
+                                               f"not the start {_pt(robot.start)} facing {_deg(robot.heading)}"))
+    if first.carrying is not None:
+        found.append(Violation(0, "primitive", f"waypoint 0 is {_holding(first.carrying)}; the robot starts "
+                                               "empty-handed"))
+    for o in world.objects:
+        if not _close(first.objects[o.id], o.position):
+            found.append(Violation(0, "object", f"object {o.id} starts at {_pt(first.objects[o.id])}, "
+                                                f"not at its world position {_pt(o.position)}"))
+    return found
+
+
+def _check_workspace(trace: _Trace, world: World) -> list[Violation]:
+    ws = world.workspace
+    return [
+        Violation(s.k, "workspace", f"the robot at {_pt(s.position)} (k={s.k}) is outside the workspace "
+                                    f"x in [{ws.x.lo:g}, {ws.x.hi:g}], y in [{ws.y.lo:g}, {ws.y.hi:g}]")
+        for s in trace.states
+        if not ws.contains(s.position, margin=TOLERANCE)
+    ]
+
+
+def _enters_open_box(a: XY, b: XY, lo: XY, hi: XY) -> bool:
+    """Whether the segment a-b meets the open box (lo, hi): slab clipping of the parameter t in [0, 1]."""
+    t_enter, t_exit = -math.inf, math.inf
+    for axis in (0, 1):
+        delta = b[axis] - a[axis]
+        if delta == 0:
+            if not lo[axis] < a[axis] < hi[axis]:
+                return False
+            continue
+        t1, t2 = (lo[axis] - a[axis]) / delta, (hi[axis] - a[axis]) / delta
+        t_enter, t_exit = max(t_enter, min(t1, t2)), min(t_exit, max(t1, t2))
+    return t_enter < t_exit and t_enter < 1 and t_exit > 0
+
+
+def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
+    """Exact segment test against each inflated obstacle shrunk by τ: touching and τ-deep grazing are allowed."""
+    found: list[Violation] = []
+    for prev, cur in zip(trace.states, trace.states[1:]):
+        for name, rect in world.inflated_obstacles():
+            lo = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE)
+            hi = (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
+            if _enters_open_box(prev.position, cur.position, lo, hi):
+                found.append(Violation(cur.k, "collision",
+                                       f"step {prev.k} -> {cur.k} ({cur.primitive}) from {_pt(prev.position)} "
+                                       f"to {_pt(cur.position)} crosses obstacle '{name}' inflated by "
+                                       f"the clearance {world.robot.clearance:g}"))
+    return found
+
+
+def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
+    """What step cur.k breaks of its primitive's precondition (at prev) and effect (at cur)."""
+    problems: list[str] = []
+    if cur.primitive == "GoTo":
+        if not _heading_in(cur.theta, world.headings()):
+            problems.append(f"ends facing {_deg(cur.theta)}, outside the heading set "
+                            f"{{{', '.join(_deg(h) for h in world.headings())}}}")
+        if cur.target is not None and not _close(cur.target, cur.position):
+            problems.append(f"names target {_pt(cur.target)} but ends at {_pt(cur.position)}")
+    else:
+        if not _close(prev.position, cur.position):
+            problems.append(f"moves the robot from {_pt(prev.position)} to {_pt(cur.position)}; only GoTo moves")
+        if not _same_heading(prev.theta, cur.theta):
+            problems.append(f"turns the robot from {_deg(prev.theta)} to {_deg(cur.theta)}; only GoTo turns")
+    if cur.primitive in ("GoTo", "Stay") and prev.carrying != cur.carrying:
+        problems.append(f"changes what the robot holds: {_holding(prev.carrying)} before, "
+                        f"{_holding(cur.carrying)} after")
+    if cur.primitive not in ("PickUp", "DropOff"):
+        return problems
+    j = cur.object
+    if j not in prev.objects:
+        return problems + [f"handles object {j}, which the world does not have"]
+    approach = world.object(j).approach
+    if not _heading_in(prev.theta, approach):
+        problems.append(f"faces {_deg(prev.theta)}, not a heading of object {j}'s approach list "
+                        f"[{', '.join(_deg(h) for h in approach)}]")
+    if cur.primitive == "PickUp":
+        if prev.carrying is not None:
+            problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
+        if not _close(_front(prev, world), prev.objects[j]):
+            problems.append(f"is not posed in front of object {j}: the robot faces {_pt(_front(prev, world))} "
+                            f"but the object is at {_pt(prev.objects[j])}")
+        if cur.carrying != j:
+            problems.append(f"ends {_holding(cur.carrying)} instead of carrying object {j}")
+        put = prev.objects[j]
+    else:
+        if prev.carrying != j:
+            problems.append(f"starts {_holding(prev.carrying)}, not carrying object {j}")
+        if cur.carrying is not None:
+            problems.append(f"ends {_holding(cur.carrying)}, not empty-handed")
+        put = cur.objects[j]
+    if cur.target is not None and not _close(cur.target, put):
+        problems.append(f"names target {_pt(cur.target)} but object {j} is at {_pt(put)}")
+    return problems
+
+
+def _check_steps(trace: _Trace, world: World) -> list[Violation]:
+    found: list[Violation] = []
+    for prev, cur in zip(trace.states, trace.states[1:]):
+        label = cur.primitive if cur.object is None else f"{cur.primitive}[{cur.object}]"
+        found += [Violation(cur.k, "primitive", f"step {prev.k} -> {cur.k} ({label}) {problem}")
+                  for problem in _step_problems(prev, cur, world)]
+    return found
+
+
+def _check_objects(trace: _Trace, world: World) -> list[Violation]:
+    """A carried object sits in front of the robot; any other object stays where it is."""
+    found: list[Violation] = []
+    for s in trace.states:
+        if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world)):
+            found.append(Violation(s.k, "object", f"object {s.carrying} is carried at k={s.k}, so it must be at "
+                                                  f"{_pt(_front(s, world))}, but it is at "
+                                                  f"{_pt(s.objects[s.carrying])}"))
+    for prev, cur in zip(trace.states, trace.states[1:]):
+        for o in world.objects:
+            held_throughout = prev.carrying == o.id == cur.carrying
+            if not held_throughout and not _close(prev.objects[o.id], cur.objects[o.id]):
+                found.append(Violation(cur.k, "object", f"object {o.id} moves from {_pt(prev.objects[o.id])} to "
+                                                        f"{_pt(cur.objects[o.id])} in step {prev.k} -> {cur.k} "
+                                                        "without being carried"))
+    return found
+
+
+def _check_objective(trace: _Trace) -> list[Violation]:
+    steps = list(zip(trace.states, trace.states[1:]))
+    if trace.objective_kind == "manhattan":
+        actual = sum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
+    elif trace.objective_kind == "waypoints":
+        actual = float(sum(1 for state in trace.states if state.primitive == "GoTo"))
+    else:
+        actual = 0.0
+    if abs(trace.objective_value - actual) <= TOLERANCE * (trace.horizon + 1):
+        return []
+    return [Violation(-1, "objective", f"the plan reports {trace.objective_kind} {format_number(trace.objective_value)}"
+                                       f" but its waypoints give {format_number(round(actual, 3))}")]
+
+
+# --------------------------------------------------------------------------- the mission
+
+
+_RELATIONS: dict[str, Callable[[float], bool]] = {
+    # Each takes lhs - rhs; "<=" / ">", ">=" / "<" and "=" / "!=" are exact complements.
+    "<=": lambda d: d <= TOLERANCE,
+    ">": lambda d: d > TOLERANCE,
+    ">=": lambda d: d >= -TOLERANCE,
+    "<": lambda d: d < -TOLERANCE,
+    "=": lambda d: abs(d) <= TOLERANCE,
+    "!=": lambda d: abs(d) > TOLERANCE,
+}
+
+
+def _is_chain(node: ast.Formula) -> bool:
+    return isinstance(node, ast.Until) and isinstance(node.left, ast.Task)
+
+
+class _Evaluator:
+    """Truth of formula nodes at instants, straight from the semantics table, memoised per (node, k)."""
+
+    def __init__(self, trace: _Trace, world: World):
+        self.states = trace.states
+        self.last = trace.horizon
+        self.world = world
+        self.memo: dict[tuple[ast.Formula, int], bool] = {}
+
+    def holds(self, node: ast.Formula, k: int) -> bool:
+        key = (node, k)
+        if key not in self.memo:
+            self.memo[key] = self._compute(node, k)
+        return self.memo[key]
+
+    def _point(self, target: ast.Target) -> XY:
+        return self.world.point(target if isinstance(target, str) else (target.x, target.y))
+
+    def _step_is(self, k: int, primitive: str, obj: int | None) -> bool:
+        return k > 0 and self.states[k].primitive == primitive and self.states[k].object == obj
+
+    def _value(self, term: ast.LinTerm, k: int) -> float:
+        total = term.const
+        for shifted, coef in term.coefs:
+            s = self.states[min(max(k + shifted.shift, 0), self.last)]
+            var = shifted.var
+            if var.obj is None:
+                total += coef * {"x": s.x, "y": s.y, "theta": s.theta}[var.name]
+            else:
+                total += coef * dict(zip(("obj.x", "obj.y"), s.objects[var.obj]))[var.name]
+        return total
+
+    def _window(self, k: int, bound: ast.Bound | None) -> range:
+        """Instants [k+a, k+b] ∩ [0, K], or [k, K] without a bound."""
+        if bound is None:
+            return range(k, self.last + 1)
+        return range(max(k + bound.lo, 0), min(k + bound.hi, self.last) + 1)
+
+    def _past_window(self, k: int, bound: ast.Bound | None) -> range:
+        """Instants [k-b, k-a] ∩ [0, k], or [0, k] without a bound."""
+        if bound is None:
+            return range(0, k + 1)
+        return range(max(k - bound.hi, 0), k - bound.lo + 1)
+
+    def _after(self, i: int, bound: ast.Bound | None) -> range:
+        """Where a task chain's right side may hold once its task held at i."""
+        return range(i + 1, self.last + 1) if bound is None else self._window(i, bound)
+
+    def _compute(self, node: ast.Formula, k: int) -> bool:
+        s, holds = self.states[k], self.holds
+        match node:
+            case ast.Const(value):
+                return value
+            case ast.PickUp(obj):
+                return self._step_is(k, "PickUp", obj)
+            case ast.DropOff(obj, None):
+                return self._step_is(k, "DropOff", obj)
+            case ast.DropOff(obj, target):
+                return self._step_is(k, "DropOff", obj) and _close(s.objects[obj], self._point(target))
+            case ast.GoTo(target):
+                return self._step_is(k, "GoTo", None) and _close(s.position, self._point(target))
+            case ast.GoHome():
+                return self._step_is(k, "GoTo", None) and _close(s.position, self._point(HOME))
+            case ast.Carrying(obj):
+                return s.carrying == obj
+            case ast.At(target):
+                return _close(s.position, self._point(target))
+            case ast.Home():
+                return _close(s.position, self._point(HOME))
+            case ast.In(region):
+                rect = self.world.regions[region]
+                return all(_RELATIONS[">="](v - iv.lo) and _RELATIONS["<="](v - iv.hi)
+                           for v, iv in ((s.x, rect.x), (s.y, rect.y)))
+            case ast.Relation(lhs, op, rhs):
+                return _RELATIONS[op](self._value(lhs, k) - self._value(rhs, k))
+            case ast.Not(arg):
+                return not holds(arg, k)
+            case ast.And(left, right):
+                return holds(left, k) and holds(right, k)
+            case ast.Or(left, right):
+                return holds(left, k) or holds(right, k)
+            case ast.Implies(left, right):
+                return not holds(left, k) or holds(right, k)
+            case ast.Iff(left, right):
+                return holds(left, k) == holds(right, k)
+            case ast.Next(arg):
+                return k < self.last and holds(arg, k + 1)
+            case ast.Prev(arg):
+                return k > 0 and holds(arg, k - 1)
+            case ast.Last(arg):
+                return holds(arg, self.last)
+            case ast.Always(arg, bound):
+                return all(holds(arg, i) for i in self._window(k, bound))
+            case ast.Eventually(arg, bound):
+                return any(holds(arg, i) for i in self._window(k, bound))
+            case ast.Until(ast.Task() as task, right, bound):
+                return any(holds(task, i) and any(holds(right, j) for j in self._after(i, bound))
+                           for i in range(k, self.last + 1))
+            case ast.Until(left, right, bound):
+                return any(holds(right, i) and all(holds(left, j) for j in range(k, i))
+                           for i in self._window(k, bound))
+            case ast.Since(left, right, bound):
+                return any(holds(right, i) and all(holds(left, j) for j in range(i + 1, k + 1))
+                           for i in self._past_window(k, bound))
+        raise TypeError(f"no meaning for formula node {node!r}")
+
+    def explain(self, node: ast.Formula, k: int) -> tuple[int, str]:
+        """Why a node that is false at k fails: descend to the part that breaks, and its instant."""
+        text = format_formula(node)
+        match node:
+            case ast.And(left, right):
+                return self.explain(left if not self.holds(left, k) else right, k)
+            case ast.Always(arg, bound):
+                failing = next(i for i in self._window(k, bound) if not self.holds(arg, i))
+                instant, why = self.explain(arg, failing)
+                return instant, f"{text} fails at k={failing}: {why}"
+            case ast.Until() if _is_chain(node):
+                return self._explain_chain(node, k, None)
+            case ast.Task() if k == 0:
+                return 0, f"{text} is false at k=0: task atoms are events and no step has ended at instant 0"
+        return k, f"{text} is false at k={k}"
+
+    def _explain_chain(self, chain: ast.Until, start: int, previous: tuple[str, int] | None) -> tuple[int, str]:
+        """Follow a false task chain to the first task that is not achieved in order."""
+        task = format_formula(chain.left)
+        achieved = [i for i in range(start, self.last + 1) if self.holds(chain.left, i)]
+        if not achieved:
+            if previous is None:
+                return start, f"task chain: {task} is never achieved" + (f" from k={start}" if start else "")
+            return previous[1], f"task chain: {task} is never achieved after {previous[0]} at k={previous[1]}"
+        rest, first = chain.right, achieved[0]
+        if chain.bound is not None:
+            at = ", ".join(map(str, achieved))
+            return first, (f"task chain: {format_formula(rest)} never holds within [{chain.bound.lo}, "
+                           f"{chain.bound.hi}] steps after {task} (achieved at k={at})")
+        if _is_chain(rest):
+            return self._explain_chain(rest, first + 1, (task, first))
+        verb = "is never achieved" if isinstance(rest, ast.Task) else "never holds"
+        return first, f"task chain: {format_formula(rest)} {verb} after {task} at k={first}"
+
+
+def _check_spec(formula: ast.Formula, trace: _Trace, world: World) -> list[Violation]:
+    evaluator = _Evaluator(trace, world)
+    if evaluator.holds(formula, 0):
+        return []
+    instant, why = evaluator.explain(formula, 0)
+    return [Violation(instant, "spec", f"the mission is false at k=0: {why}")]
+
+
+# --------------------------------------------------------------------------- entry points
+
+
+def _blocking_problems(formula: ast.Formula, world: World, trace: _Trace) -> list[Violation]:
+    """Mismatches between plan, world and mission under which the other checks cannot even look things up."""
+    ids = {o.id for o in world.objects}
+    found = [Violation(s.k, "object", f"waypoint {s.k} lists objects {sorted(s.objects)}, the world has {sorted(ids)}")
+             for s in trace.states if set(s.objects) != ids]
+    found += [Violation(s.k, "object", f"waypoint {s.k} carries object {s.carrying}, which the world does not have")
+              for s in trace.states if s.carrying is not None and s.carrying not in ids]
+    mission = ast.Mission(formula)
+    locations, regions = mission.names()
+    found += [Violation(-1, "spec", f"the mission mentions object {j}, which the world does not have")
+              for j in sorted(mission.objects() - ids)]
+    found += [Violation(-1, "spec", f"the mission mentions location '{name}', which the world does not have")
+              for name in sorted(locations - set(world.locations) - {HOME})]
+    found += [Violation(-1, "spec", f"the mission mentions region '{name}', which the world does not have")
+              for name in sorted(regions - set(world.regions))]
+    return found
+
+
+def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violation]:
+    """Every way the plan breaks the world's rules or the mission, sorted; empty means the plan is valid."""
+    try:
+        trace = _read_trace(plan)
+    except PlanFormatError as e:
+        return [Violation(e.k, "format", str(e))]
+    blocking = _blocking_problems(formula, world, trace)
+    if blocking:
+        return sorted(blocking)
+    return sorted([
+        *_check_start(trace, world),
+        *_check_workspace(trace, world),
+        *_check_collisions(trace, world),
+        *_check_steps(trace, world),
+        *_check_objects(trace, world),
+        *_check_spec(formula, trace, world),
+        *_check_objective(trace),
+        *_check_task_list(formula, world, trace, plan.get("tasks")),
+    ])
+
+
+def _check_task_list(formula: ast.Formula, world: World, trace: _Trace, reported: Any) -> list[Violation]:
+    """A plan's ``tasks`` list, when present, must be exactly the instants at which its tasks hold."""
+    if reported is None:
+        return []
+    expected = [{"task": task, "k": k} for k, task in _tasks_on(formula, trace, world)]
+    if reported == expected:
+        return []
+    listed = ", ".join(f"{t['task']} @ {t['k']}" for t in expected) or "none"
+    return [Violation(-1, "tasks", f"the plan's tasks list differs from the instants at which its tasks hold ({listed})")]
+
+
+def _tasks_on(formula: ast.Formula, trace: _Trace, world: World) -> list[tuple[int, str]]:
+    evaluator = _Evaluator(trace, world)
+    tasks = {node for node in formula.walk() if isinstance(node, ast.Task)}
+    return sorted({(k, format_formula(task)) for task in tasks
+                   for k in range(trace.horizon + 1) if evaluator.holds(task, k)})
+
+
+def _readable_trace(formula: ast.Formula, world: World, plan: dict) -> _Trace:
+    """The plan's trace, or a ValueError saying why the mission cannot be evaluated on it."""
+    trace = _read_trace(plan)
+    blocking = _blocking_problems(formula, world, trace)
+    if blocking:
+        raise ValueError("; ".join(v.message for v in blocking))
+    return trace
+
+
+def truth_values(formula: ast.Formula, world: World, plan: dict) -> list[bool]:
+    """The formula's truth at each instant 0..K of the plan; raises ValueError on a plan it cannot read."""
+    trace = _readable_trace(formula, world, plan)
+    evaluator = _Evaluator(trace, world)
+    return [evaluator.holds(formula, k) for k in range(trace.horizon + 1)]
+
+
+def trace_tasks(formula: ast.Formula, world: World, plan: dict) -> list[tuple[int, str]]:
+    """Each task atom of the mission with every instant at which it holds, for the plan's ``tasks`` list."""
+    return _tasks_on(formula, _readable_trace(formula, world, plan), world)

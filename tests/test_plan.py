@@ -1,0 +1,216 @@
+"""The planner end to end: the seed plan, objectives, solvers, operators, and exit codes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT, SEED_SPEC, SEED_WORLD, run_itmp
+from itmp_cli.backends import Status
+from itmp_cli.backends.milp import _status
+from itmp_cli.errors import NoPlanError
+from itmp_cli.planner import Planner, Request
+from itmp_cli.spec import ast, parse_formula
+
+GOLDEN = ROOT / "tests" / "golden"
+
+
+def plan_for(text: str, world, **request) -> dict:
+    mission = ast.Mission(parse_formula(text), "test.ltl")
+    return Planner(mission, world, Request(**request)).plan().to_json(timing=False)
+
+
+@pytest.mark.parametrize("solver", ["cbc", "highs"])
+def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str) -> None:
+    plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver)
+    assert plan["status"] == "optimal"
+    assert plan["objective"] == {"kind": "manhattan", "value": 42500.0}
+    assert plan["horizon"] == 8 and plan["verified"] is True
+    instants = [t["k"] for t in plan["tasks"]]
+    assert [t["task"] for t in plan["tasks"]] == ["PickUp[1]", "DropOff[1, (-4000, 4000)]", "GoHome"]
+    assert instants == sorted(instants) and len(set(instants)) == 3
+
+
+@pytest.mark.parametrize(
+    "mission, expected, horizon",
+    [
+        ("F GoTo(dock)", 20500.0, 3),  # right round the wall: 7250 + 6000 + 7250
+        ("F GoHome", 0.0, 1),  # already home: one GoTo of length 0
+        ("F[1, 1] GoTo(-3000, -2000)", 1000.0, 1),
+        ("X X GoTo(-3000, -2000)", 1000.0, 2),
+        ("F (GoTo(-3000, -2000) & X GoTo(-3000, -1000))", 2000.0, 2),
+        ("F GoTo(-3000, -2000) & G x <= -3500 | F GoTo(-4000, -1500)", 500.0, 1),
+        ("G (next(x) - x <= 500) & F GoTo(-2500, -2000)", 1500.0, 3),  # at most 500 in x per step
+        ("F (at(-3000, -2000) & Y at(-4000, -2000))", 1000.0, 1),
+        ("!(G !GoTo(-3000, -2000))", 1000.0, 1),
+        ("F (carrying[1] & Last GoHome)", 8700.0 * 2, 3),
+        ("PickUp[1] U[1, 1] GoTo(3700, 0)", 8700.0 + 1000.0, 3),
+        ("(x < -3999) U GoTo(-4000, 0)", 2000.0, 1),
+        ("F (GoTo(-3000, -2000) & Y (x <= -4000)) & F theta = 90", 1000.0, 1),
+    ],
+)
+def test_operators_give_the_hand_computed_optimum(seed_world, mission: str, expected: float, horizon: int) -> None:
+    plan = plan_for(mission, seed_world)
+    assert plan["status"] == "optimal" and plan["verified"] is True
+    assert plan["objective"]["value"] == pytest.approx(expected, abs=1e-6)
+    assert plan["horizon"] == horizon
+
+
+def test_feasible_and_waypoint_objectives(seed_world) -> None:
+    spec = SEED_SPEC.read_text()
+    feasible = plan_for(spec, seed_world, objective="feasible")
+    assert feasible["status"] == "feasible" and feasible["objective"] == {"kind": "feasible", "value": 0.0}
+    fewest = plan_for(spec, seed_world, objective="waypoints")
+    assert fewest["objective"] == {"kind": "waypoints", "value": 6.0}
+    assert sum(w["primitive"] == "GoTo" for w in fewest["waypoints"]) == 6
+    moves = fewest["waypoints"]
+    length = sum(abs(b["x"] - a["x"]) + abs(b["y"] - a["y"]) for a, b in zip(moves, moves[1:]))
+    assert length == pytest.approx(42500.0)  # then the shortest such plan
+
+
+def test_fixed_horizon_too_short_has_no_plan(seed_world) -> None:
+    with pytest.raises(NoPlanError, match="within horizon 7"):
+        plan_for(SEED_SPEC.read_text(), seed_world, horizon=7)
+
+
+def test_infeasible_mission_says_why(seed_world) -> None:
+    with pytest.raises(NoPlanError) as info:
+        plan_for("F GoTo(0, 2000)", seed_world, max_horizon=3)
+    assert "GoTo(0, 2000): the point (0, 2000) is inside obstacle 'wall'" in str(info.value)
+
+
+class _FakeProblem:
+    def __init__(self, status: int, sol_status: int):
+        self.status, self.sol_status = status, sol_status
+
+
+@pytest.mark.parametrize(
+    "status, sol_status, expected",
+    [
+        (1, 1, Status.OPTIMAL),
+        (1, 2, Status.FEASIBLE),  # PuLP 3 says Optimal after a time limit with an incumbent
+        (-1, -1, Status.INFEASIBLE),
+        (0, 0, Status.NO_SOLUTION),
+        (-2, -2, Status.ERROR),
+    ],
+)
+def test_pulp_status_is_read_with_sol_status(status: int, sol_status: int, expected: Status) -> None:
+    assert _status(_FakeProblem(status, sol_status)) is expected
+
+
+# ---------------------------------------------------------------- the command line
+
+
+@pytest.fixture(scope="module")
+def seed_json() -> str:
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--format", "json", "--no-timing")
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_golden_json(seed_json: str) -> None:
+    assert seed_json == (GOLDEN / "seed.json").read_text()
+    data = json.loads(seed_json)
+    assert sorted(data) == ["horizon", "objective", "solver", "status", "tasks", "verified", "waypoints"]
+    assert sorted(data["waypoints"][0]) == ["carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y"]
+
+
+def test_golden_table_and_determinism() -> None:
+    first = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--no-timing")
+    second = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--no-timing")
+    assert first.returncode == 0, first.stderr
+    assert first.stdout == second.stdout == (GOLDEN / "seed.table.txt").read_text()
+    assert "objective  manhattan = 42500" in first.stdout and "status     optimal" in first.stdout
+
+
+def test_timing_only_when_asked() -> None:
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--format", "json", "--solver", "highs")
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)  # HiGHS's banner is kept off stdout
+    assert data["solver"]["name"] == "highs" and data["solver"]["solve_ms"] > 0 and "build_ms" in data["solver"]
+    assert data["objective"]["value"] == 42500.0
+
+
+def test_outputs_written_to_files(tmp_path: Path, seed_json: str) -> None:
+    out, lp, mps = tmp_path / "plan.json", tmp_path / "model.lp", tmp_path / "model.mps"
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "-f", "json", "--no-timing", "-o", out, "--export-model", lp)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and out.read_text() == seed_json
+    assert "Minimize" in lp.read_text() or "MINIMIZE" in lp.read_text()
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "-f", "csv", "--export-model", mps, "--horizon", "8")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0] == "k,primitive,object,target_x,target_y,x,y,theta,carrying,obj_1_x,obj_1_y"
+    assert len(done.stdout.splitlines()) == 10 and "ROWS" in mps.read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.lp", "model.mps", "plan.json"]  # no temporaries left
+
+
+def test_verify_command_accepts_a_printed_plan(tmp_path: Path, seed_json: str) -> None:
+    path = tmp_path / "plan.json"
+    path.write_text(seed_json)
+    done = run_itmp("verify", SEED_SPEC, SEED_WORLD, path)
+    assert done.returncode == 0 and "valid" in done.stdout
+
+
+def test_verify_command_rejects_the_slides_plan() -> None:
+    done = run_itmp("verify", SEED_SPEC, SEED_WORLD, ROOT / "tests" / "data" / "slides_cplex_plan.json")
+    assert done.returncode == 4
+    assert "5 -> 6" in done.stderr and "wall" in done.stderr
+
+
+def test_check_prints_the_normalised_formula(tmp_path: Path) -> None:
+    spec = tmp_path / "m.ltl"
+    spec.write_text("# comment\n□(x<=4000) ∧ ◇ GoTo(dock)\n")
+    done = run_itmp("check", spec, SEED_WORLD)
+    assert done.returncode == 0 and done.stdout == "G x <= 4000 & F GoTo(dock)\n"
+
+
+@pytest.mark.parametrize(
+    "spec_text, args, code, fragment",
+    [
+        ("PickUp[1] U\n DropOff[1, (-4000 4000)]", (), 2, "m.ltl:2:20: unexpected '4000'; expected ','"),
+        ("", (), 2, "the spec is empty"),
+        ("F GoTo(nowhere)", (), 2, "unknown location 'nowhere'"),
+        ("F in(attic)", (), 2, "unknown region 'attic'"),
+        ("F PickUp[7]", (), 2, "object 7 is not in the world"),
+        ("F GoTo(0, 2000)", ("--max-horizon", "3"), 1, "inside obstacle 'wall'"),
+        ("F GoHome", ("--solver", "gurobi-9000"), 2, "Invalid value for '--solver'"),
+        ("F GoHome", ("--objective", "fastest"), 2, "Invalid value for '--objective'"),
+        ("F GoHome", ("--horizon", "0"), 2, "--horizon"),
+        ("F GoHome", ("--export-model", "model.txt"), 2, "needs a .lp or .mps file"),
+    ],
+)
+def test_exit_codes_and_messages(tmp_path: Path, spec_text: str, args: tuple[str, ...], code: int, fragment: str) -> None:
+    spec = tmp_path / "m.ltl"
+    spec.write_text(spec_text)
+    done = run_itmp("plan", spec, SEED_WORLD, *args, cwd=tmp_path)
+    assert done.returncode == code, done.stderr
+    assert fragment in done.stderr
+    assert done.stdout == "" and "Traceback" not in done.stderr
+
+
+def test_bad_world_and_bytes_exit_2(tmp_path: Path) -> None:
+    world = tmp_path / "w.yaml"
+    world.write_text(SEED_WORLD.read_text().replace("size: 600", "size: 0"))
+    done = run_itmp("plan", SEED_SPEC, world)
+    assert done.returncode == 2 and "robot.size" in done.stderr and "w.yaml:6:" in done.stderr
+    spec = tmp_path / "m.ltl"
+    spec.write_bytes(b"F \xffGoHome")
+    done = run_itmp("check", spec)
+    assert done.returncode == 2 and "not UTF-8" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_bare_task_warns_on_stderr(tmp_path: Path) -> None:
+    spec = tmp_path / "m.ltl"
+    spec.write_text("GoHome\n")
+    done = run_itmp("check", spec)
+    assert done.returncode == 0 and done.stdout == "GoHome\n"
+    assert "did you mean 'F GoHome'" in done.stderr
+    quiet = run_itmp("check", spec, "--quiet")
+    assert quiet.stderr == ""
+
+
+def test_version() -> None:
+    done = run_itmp("--version")
+    assert done.returncode == 0 and done.stdout.startswith("itmp ")

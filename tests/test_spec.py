@@ -1,0 +1,176 @@
+"""The mission language: parse -> format -> parse round trips, precedence, and every error class."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from itmp_cli.errors import SpecError
+from itmp_cli.spec import ast, format_formula, parse_formula
+from itmp_cli.spec.parser import decode_spec
+
+A, B, C = ast.PickUp(1), ast.Home(), ast.Carrying(2)
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("PickUp[1] U home U carrying[2]", ast.Until(A, ast.Until(B, C))),  # U is right-associative
+        ("PickUp[1] S home S carrying[2]", ast.Since(A, ast.Since(B, C))),
+        ("PickUp[1] -> home -> carrying[2]", ast.Implies(A, ast.Implies(B, C))),
+        ("PickUp[1] & home & carrying[2]", ast.And(ast.And(A, B), C)),
+        ("PickUp[1] | home | carrying[2]", ast.Or(ast.Or(A, B), C)),
+        ("PickUp[1] <-> home <-> carrying[2]", ast.Iff(ast.Iff(A, B), C)),
+        ("PickUp[1] | home & carrying[2]", ast.Or(A, ast.And(B, C))),  # & binds tighter than |
+        ("PickUp[1] & home U carrying[2]", ast.And(A, ast.Until(B, C))),  # U tighter than &
+        ("PickUp[1] -> home | carrying[2]", ast.Implies(A, ast.Or(B, C))),
+        ("PickUp[1] <-> home -> carrying[2]", ast.Iff(A, ast.Implies(B, C))),  # <-> loosest
+        ("!PickUp[1] U home", ast.Until(ast.Not(A), B)),  # unary tighter than U
+        ("G PickUp[1] U home", ast.Until(ast.Always(A), B)),
+        ("X Y F G Last home", ast.Next(ast.Prev(ast.Eventually(ast.Always(ast.Last(B)))))),
+        ("F[2, 5] home", ast.Eventually(B, ast.Bound(2, 5))),
+        ("PickUp[1] U[1, 4] home", ast.Until(A, B, ast.Bound(1, 4))),
+        ("(PickUp[1] | home) & carrying[2]", ast.And(ast.Or(A, B), C)),
+    ],
+)
+def test_precedence_and_associativity(text: str, expected: ast.Formula) -> None:
+    assert parse_formula(text) == expected
+
+
+@pytest.mark.parametrize(
+    "ascii_text, unicode_text",
+    [
+        ("!home & home | home", "¬home ∧ home ∨ home"),
+        ("not home and home or home", "¬home ∧ home ∨ home"),
+        ("G F X home", "□ ◇ ○ home"),
+        ("G F home", "[] <> home"),
+        ("home -> home <-> home", "home → home ↔ home"),
+    ],
+)
+def test_unicode_and_word_spellings(ascii_text: str, unicode_text: str) -> None:
+    assert parse_formula(ascii_text) == parse_formula(unicode_text)
+
+
+def test_atoms_and_terms() -> None:
+    f = parse_formula("DropOff[1, (-4000, 4000.5)] & DropOff[2, dock] & GoTo(1, -2) & GoTo(dock) & at(dock) & in(zone)")
+    atoms = [n for n in f.walk() if not isinstance(n, ast.And)]
+    assert atoms == [
+        ast.DropOff(1, ast.Point(-4000, 4000.5)),
+        ast.DropOff(2, "dock"),
+        ast.GoTo(ast.Point(1, -2)),
+        ast.GoTo("dock"),
+        ast.At("dock"),
+        ast.In("zone"),
+    ]
+    rel = parse_formula("2 * (next(x) - x) + obj[3].y / 4 <= -theta + 1.5")
+    assert isinstance(rel, ast.Relation) and rel.op == "<="
+    x, nx = ast.Shifted(ast.StateVar("x")), ast.Shifted(ast.StateVar("x"), 1)
+    oy, th = ast.Shifted(ast.StateVar("obj.y", 3)), ast.Shifted(ast.StateVar("theta"))
+    assert dict(rel.lhs.coefs) == {x: -2.0, nx: 2.0, oy: 0.25}
+    assert dict(rel.rhs.coefs) == {th: -1.0} and rel.rhs.const == 1.5
+
+
+def test_comments_and_lines() -> None:
+    text = "# the seed mission\nPickUp[1]   # first\n  U DropOff[1, (-4000, 4000)]\n  U GoHome\n"
+    assert format_formula(parse_formula(text)) == "PickUp[1] U DropOff[1, (-4000, 4000)] U GoHome"
+
+
+@pytest.mark.parametrize(
+    "text, line, column, fragment",
+    [
+        ("PickUp[1] U\n  DropOff[1, (-4000 4000)]", 2, 21, "expected ','"),
+        ("home & & home", 1, 8, "unexpected '&'"),
+        ("PickUp[1] U", 1, 12, "unexpected end of input"),
+        ("F[5, 2] home", 1, 2, "inverted step bound [5, 2]"),
+        ("G[-1, 2] home", 1, 2, "cannot be negative"),
+        ("PickUp[1] U[0, 3] home", 1, 11, "must start at 1 or later"),
+        ("x * y <= 3", 1, 1, "not linear"),
+        ("x / y <= 3", 1, 1, "not linear"),
+        ("x / 0 <= 3", 1, 1, "division by zero"),
+        ("Teleport[1]", 1, 1, "unknown atom 'Teleport'"),
+        ("home $ home", 1, 6, "unexpected character '$'"),
+        ("   # only a comment\n", 1, 1, "the spec is empty"),
+        ("", 1, 1, "the spec is empty"),
+    ],
+)
+def test_errors_have_position_caret_and_expectation(text: str, line: int, column: int, fragment: str) -> None:
+    with pytest.raises(SpecError) as info:
+        parse_formula(text, "m.ltl")
+    error = info.value
+    assert error.location.line == line and error.location.column == column
+    message = str(error)
+    assert message.startswith(f"m.ltl:{line}:{column}: ")
+    assert fragment in message
+    if error.location.text:
+        caret_line = message.splitlines()[-1]
+        assert caret_line.index("^") == 2 + column - 1  # under the offending character
+
+
+def test_not_utf8_is_an_error_with_position() -> None:
+    with pytest.raises(SpecError) as info:
+        decode_spec(b"home &\n h\xffome", "m.ltl")
+    assert (info.value.location.line, info.value.location.column) == (2, 3)
+    assert "not UTF-8" in str(info.value)
+
+
+# ---------------------------------------------------------------- round trips over generated trees
+
+_numbers = st.integers(-5000, 5000).map(float) | st.sampled_from([0.5, -2.25, 1e-3])
+_points = st.builds(ast.Point, _numbers, _numbers)
+_targets = _points | st.sampled_from(["dock", "home", "shelf_2"])
+_vars = st.builds(ast.StateVar, st.sampled_from(["x", "y", "theta"])) | st.builds(
+    ast.StateVar, st.sampled_from(["obj.x", "obj.y"]), st.integers(0, 9)
+)
+_terms = st.builds(
+    ast.LinTerm.of,
+    st.dictionaries(st.builds(ast.Shifted, _vars, st.integers(-2, 2)), _numbers.filter(bool), max_size=3),
+    _numbers,
+)
+_bounds = st.none() | st.tuples(st.integers(0, 5), st.integers(0, 5)).map(lambda t: ast.Bound(min(t), max(t)))
+_atoms = st.one_of(
+    st.builds(ast.Const, st.booleans()),
+    st.builds(ast.PickUp, st.integers(0, 9)),
+    st.builds(ast.DropOff, st.integers(0, 9), st.none() | _targets.filter(lambda t: t != "home")),
+    st.builds(ast.GoTo, _targets),
+    st.just(ast.GoHome()),
+    st.builds(ast.Carrying, st.integers(0, 9)),
+    st.builds(ast.At, _targets),
+    st.just(ast.Home()),
+    st.builds(ast.In, st.sampled_from(["zone", "dock_area"])),
+    st.builds(ast.Relation, _terms, st.sampled_from(ast.COMPARATORS), _terms),
+)
+
+
+def _until(left: ast.Formula, right: ast.Formula, bound: ast.Bound | None) -> ast.Formula:
+    if isinstance(left, ast.Task) and bound is not None and bound.lo < 1:
+        bound = ast.Bound(1, max(1, bound.hi))  # the only bounds a task chain admits
+    return ast.Until(left, right, bound)
+
+
+_formulas = st.recursive(
+    _atoms,
+    lambda sub: st.one_of(
+        st.builds(ast.Not, sub),
+        st.builds(ast.Next, sub),
+        st.builds(ast.Prev, sub),
+        st.builds(ast.Last, sub),
+        st.builds(ast.Always, sub, _bounds),
+        st.builds(ast.Eventually, sub, _bounds),
+        st.builds(ast.And, sub, sub),
+        st.builds(ast.Or, sub, sub),
+        st.builds(ast.Implies, sub, sub),
+        st.builds(ast.Iff, sub, sub),
+        st.builds(_until, sub, sub, _bounds),
+        st.builds(ast.Since, sub, sub, _bounds),
+    ),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(_formulas)
+def test_format_then_parse_is_the_identity(f: ast.Formula) -> None:
+    text = format_formula(f)
+    assert parse_formula(text) == f, text
+    assert format_formula(parse_formula(text)) == text
