@@ -7,7 +7,8 @@ import re
 from .errors import SourceLocation, SpecError
 from .spec import ast
 from .spec.format import format_formula
-from .world import HOME, World, pose_offset
+from .geometry import manhattan_shortest_path
+from .world import HOME, World
 
 
 def _locate(text: str, path: str, word: str) -> SourceLocation:
@@ -48,48 +49,40 @@ def warnings_for(mission: ast.Mission) -> list[str]:
     return found
 
 
-def _free(world: World, p: tuple[float, float]) -> str | None:
-    """Why the robot's reference point cannot be at ``p``, or None."""
+def _unreachable(world: World, p: tuple[float, float]) -> str | None:
+    """Why the robot's reference point can never be at ``p``, or None."""
     if not world.workspace.contains(p):
         return "outside the workspace"
-    for name, r in world.inflated_obstacles():
+    obstacles = world.inflated_obstacles()
+    for name, r in obstacles:
         if r.strictly_contains(p):
             return f"inside obstacle '{name}' (inflated by the clearance {world.robot.clearance:g})"
+    if manhattan_shortest_path(world.robot.start, p, world.workspace, [r for _, r in obstacles]) is None:
+        return "walled off: no path from the start reaches it"
     return None
 
 
-def _poses_for(world: World, obj: int, target: tuple[float, float]) -> list[tuple[float, tuple[float, float], str | None]]:
-    out = []
-    for heading in world.object(obj).approach:
-        dx, dy = pose_offset(world.robot.size, heading)
-        pose = (target[0] - dx, target[1] - dy)
-        out.append((heading, pose, _free(world, pose)))
-    return out
-
-
 def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
-    """Cheap, certain reasons why tasks the mission asks for cannot be achieved."""
+    """Certain facts that explain a missing plan: tasks that can never complete, a bare task at the top."""
     reasons = []
+    if isinstance(mission.formula, ast.Task):
+        reasons.append("the mission is a bare task, which would have to hold at instant 0: write 'F ...'")
     for node in sorted({n for n in mission.formula.walk() if isinstance(n, ast.Task)}, key=format_formula):
         text = format_formula(node)
         if isinstance(node, (ast.GoTo, ast.GoHome)):
-            p = world.robot.home_point if isinstance(node, ast.GoHome) else world.point(_target(node.target))
-            why = _free(world, p)
+            p = world.robot.home_point if isinstance(node, ast.GoHome) else world.point(ast.place(node.target))
+            why = _unreachable(world, p)
             if why:
-                reasons.append(f"{text}: the point ({p[0]:g}, {p[1]:g}) is {why}")
+                reasons.append(f"{text} can never complete: the point ({p[0]:g}, {p[1]:g}) is {why}")
             continue
         if isinstance(node, ast.PickUp):
             target = world.object(node.obj).position
         elif node.target is not None:
-            target = world.point(_target(node.target))
+            target = world.point(ast.place(node.target))
         else:
             continue
-        poses = _poses_for(world, node.obj, target)
+        poses = [(h, p, _unreachable(world, p)) for h, p in world.poses_in_front(node.obj, target)]
         if all(why for _, _, why in poses):
-            detail = "; ".join(f"facing {h:g}° at ({p[0]:g}, {p[1]:g}) is {why}" for h, p, why in poses)
-            reasons.append(f"{text}: no pose in front of ({target[0]:g}, {target[1]:g}) is reachable: {detail}")
+            detail = "; ".join(f"facing {h:g}° from ({p[0]:g}, {p[1]:g}) is {why}" for h, p, why in poses)
+            reasons.append(f"{text} can never complete: no pose in front of ({target[0]:g}, {target[1]:g}) is reachable: {detail}")
     return reasons
-
-
-def _target(target: ast.Target) -> tuple[float, float] | str:
-    return target if isinstance(target, str) else (target.x, target.y)

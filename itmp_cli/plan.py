@@ -52,6 +52,8 @@ class Plan:
     solve_ms: float = 0.0
     tasks: list[tuple[int, str]] = field(default_factory=list)
     verified: bool = False
+    bound: float | None = None
+    optimality: str | None = None
 
     @property
     def horizon(self) -> int:
@@ -64,7 +66,12 @@ class Plan:
             solver["solve_ms"] = round(self.solve_ms, 1)
         return {
             "status": self.status,
-            "objective": {"kind": self.objective_kind, "value": rounded(self.objective_value)},
+            "objective": {
+                "kind": self.objective_kind,
+                "value": rounded(self.objective_value),
+                "bound": None if self.bound is None else rounded(self.bound),
+            },
+            "optimality": self.optimality,
             "horizon": self.horizon,
             "solver": solver,
             "verified": self.verified,

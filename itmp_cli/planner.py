@@ -9,7 +9,8 @@ from typing import Callable
 from .backends import Result, Status, get_backend
 from .diagnose import infeasibility_reasons
 from .errors import InputError, NoPlanError, SolverError, VerificationError
-from .model.core import le
+from .bounds import manhattan_lower_bound
+from .model.core import ge, le
 from .model.encoder import Encoding
 from .plan import Plan
 from .spec import ast
@@ -54,6 +55,7 @@ class Planner:
         self.build_ms = 0.0
         self.solve_ms = 0.0
         self.last: Attempt | None = None
+        self.bound = manhattan_lower_bound(mission, world) if request.objective == "manhattan" else None
 
     def _remaining(self) -> float | None:
         if self.deadline is None:
@@ -76,6 +78,8 @@ class Planner:
             result = self._solve(encoding, optimise=False)
         elif kind == "manhattan":
             encoding.model.minimise(encoding.motion)
+            if self.bound is not None:  # valid at every horizon; lets the solver stop at the bound
+                encoding.model.add(ge(encoding.motion, self.bound))
             result = self._solve(encoding, optimise=True)
         else:  # fewest GoTo steps, then the shortest such plan
             encoding.model.minimise(encoding.moving_steps())
@@ -120,11 +124,20 @@ class Planner:
             if best is not None and not _improves(current.result.objective, best.result.objective):
                 break
             best = current
-            if self.request.objective == "feasible":
+            if self.request.objective == "feasible" or self._meets_bound(current.result):
                 break
         if best is None:
             self._raise_for(Result(Status.INFEASIBLE), self.request.max_horizon)
         return best
+
+    def _meets_bound(self, result: Result) -> bool:
+        """A proven optimum equal to the geometric lower bound: no horizon can do better."""
+        return (
+            self.bound is not None
+            and result.status is Status.OPTIMAL
+            and result.objective is not None
+            and result.objective <= self.bound + IMPROVEMENT * max(1.0, self.bound)
+        )
 
     def _raise_for(self, result: Result, horizon: int) -> None:
         if result.status.has_plan:
@@ -147,6 +160,8 @@ class Planner:
             solver=self.backend.name,
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,
+            bound=self.bound,
+            optimality=self._optimality(found.result),
         )
         plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
         violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
@@ -157,6 +172,12 @@ class Planner:
             )
         plan.verified = True
         return plan
+
+
+    def _optimality(self, result: Result) -> str | None:
+        if result.status is not Status.OPTIMAL:
+            return None
+        return "global" if self._meets_bound(result) else "horizon"
 
 
 def _improves(new: float | None, old: float | None) -> bool:

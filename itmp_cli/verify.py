@@ -357,7 +357,7 @@ class _Evaluator:
         return self.memo[key]
 
     def _point(self, target: ast.Target) -> XY:
-        return self.world.point(target if isinstance(target, str) else (target.x, target.y))
+        return self.world.point(ast.place(target))
 
     def _step_is(self, k: int, primitive: str, obj: int | None) -> bool:
         return k > 0 and self.states[k].primitive == primitive and self.states[k].object == obj

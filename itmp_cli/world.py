@@ -171,6 +171,14 @@ class World(_Strict):
             return self.robot.home_point if target == HOME else self.locations[target]
         return target
 
+    def poses_in_front(self, obj_id: int, target: tuple[float, float]) -> list[tuple[float, tuple[float, float]]]:
+        """(heading, reference point) of each pose facing ``target`` from one of the object's approach headings."""
+        poses = []
+        for heading in self.object(obj_id).approach:
+            dx, dy = pose_offset(self.robot.size, heading)
+            poses.append((heading, (target[0] - dx, target[1] - dy)))
+        return poses
+
     def inflated_obstacles(self) -> list[tuple[str, Rect]]:
         return [(o.name, o.inflated(self.robot.clearance)) for o in self.obstacles]
 

@@ -26,7 +26,8 @@ def plan_for(text: str, world, **request) -> dict:
 def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str) -> None:
     plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver)
     assert plan["status"] == "optimal"
-    assert plan["objective"] == {"kind": "manhattan", "value": 42500.0}
+    assert plan["objective"] == {"kind": "manhattan", "value": 42500.0, "bound": 42500.0}
+    assert plan["optimality"] == "global"  # the exact chain of shortest legs: no horizon does better
     assert plan["horizon"] == 8 and plan["verified"] is True
     instants = [t["k"] for t in plan["tasks"]]
     assert [t["task"] for t in plan["tasks"]] == ["PickUp[1]", "DropOff[1, (-4000, 4000)]", "GoHome"]
@@ -61,9 +62,10 @@ def test_operators_give_the_hand_computed_optimum(seed_world, mission: str, expe
 def test_feasible_and_waypoint_objectives(seed_world) -> None:
     spec = SEED_SPEC.read_text()
     feasible = plan_for(spec, seed_world, objective="feasible")
-    assert feasible["status"] == "feasible" and feasible["objective"] == {"kind": "feasible", "value": 0.0}
+    assert feasible["status"] == "feasible" and feasible["optimality"] is None
+    assert feasible["objective"] == {"kind": "feasible", "value": 0.0, "bound": None}
     fewest = plan_for(spec, seed_world, objective="waypoints")
-    assert fewest["objective"] == {"kind": "waypoints", "value": 6.0}
+    assert fewest["objective"] == {"kind": "waypoints", "value": 6.0, "bound": None}
     assert sum(w["primitive"] == "GoTo" for w in fewest["waypoints"]) == 6
     moves = fewest["waypoints"]
     length = sum(abs(b["x"] - a["x"]) + abs(b["y"] - a["y"]) for a, b in zip(moves, moves[1:]))
@@ -78,7 +80,7 @@ def test_fixed_horizon_too_short_has_no_plan(seed_world) -> None:
 def test_infeasible_mission_says_why(seed_world) -> None:
     with pytest.raises(NoPlanError) as info:
         plan_for("F GoTo(0, 2000)", seed_world, max_horizon=3)
-    assert "GoTo(0, 2000): the point (0, 2000) is inside obstacle 'wall'" in str(info.value)
+    assert "GoTo(0, 2000) can never complete: the point (0, 2000) is inside obstacle 'wall'" in str(info.value)
 
 
 class _FakeProblem:
@@ -113,7 +115,7 @@ def seed_json() -> str:
 def test_golden_json(seed_json: str) -> None:
     assert seed_json == (GOLDEN / "seed.json").read_text()
     data = json.loads(seed_json)
-    assert sorted(data) == ["horizon", "objective", "solver", "status", "tasks", "verified", "waypoints"]
+    assert sorted(data) == ["horizon", "objective", "optimality", "solver", "status", "tasks", "verified", "waypoints"]
     assert sorted(data["waypoints"][0]) == ["carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y"]
 
 

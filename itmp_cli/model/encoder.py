@@ -53,13 +53,13 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
         case ast.DropOff(obj, None):
             return StepIs(DROPOFF, obj)
         case ast.DropOff(obj, target):
-            return ast.And(StepIs(DROPOFF, obj), _at("obj.x", "obj.y", obj, world.point(_pt(target))))
+            return ast.And(StepIs(DROPOFF, obj), _at("obj.x", "obj.y", obj, world.point(ast.place(target))))
         case ast.GoTo(target):
-            return ast.And(StepIs(GOTO), _at("x", "y", None, world.point(_pt(target))))
+            return ast.And(StepIs(GOTO), _at("x", "y", None, world.point(ast.place(target))))
         case ast.GoHome():
             return ast.And(StepIs(GOTO), _at("x", "y", None, world.robot.home_point))
         case ast.At(target):
-            return _at("x", "y", None, world.point(_pt(target)))
+            return _at("x", "y", None, world.point(ast.place(target)))
         case ast.Home():
             return _at("x", "y", None, world.robot.home_point)
         case ast.In(name):
@@ -81,10 +81,6 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
         case ast.Binary():
             return type(f)(**{**f.__dict__, "left": d(f.left), "right": d(f.right)})
     return f
-
-
-def _pt(target: ast.Target) -> tuple[float, float] | str:
-    return target if isinstance(target, str) else (target.x, target.y)
 
 
 _COMPLEMENT = {"<": ">=", "<=": ">", "=": "!=", "!=": "=", ">=": "<", ">": "<="}

@@ -24,6 +24,15 @@ def _primitive(w: dict[str, Any]) -> str:
     return name
 
 
+def _optimality(plan: dict[str, Any]) -> str:
+    bound = plan["objective"].get("bound")
+    if plan.get("optimality") == "global":
+        return f" (global: meets the lower bound {format_number(bound)})"
+    if plan.get("optimality") == "horizon":
+        return f" (for horizon {plan['horizon']}" + (f"; lower bound {format_number(bound)})" if bound is not None else ")")
+    return ""
+
+
 def render_table(plan: dict[str, Any]) -> str:
     table = Table(title="Waypoints", title_justify="left")
     for header, justify in (("k", "right"), ("primitive", "left"), ("x", "right"), ("y", "right"),
@@ -40,7 +49,7 @@ def render_table(plan: dict[str, Any]) -> str:
     console.print(table)
     summary = [
         ("objective", f"{plan['objective']['kind']} = {format_number(plan['objective']['value'])}"),
-        ("status", plan["status"]),
+        ("status", plan["status"] + _optimality(plan)),
         ("solver", plan["solver"]["name"]),
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),

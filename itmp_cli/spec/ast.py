@@ -92,6 +92,11 @@ Target = Union[Point, str]
 """A place: literal coordinates, or the name of a location of the world."""
 
 
+def place(target: Target) -> tuple[float, float] | str:
+    """A target as the world resolves places: a coordinate pair or a name."""
+    return target if isinstance(target, str) else (target.x, target.y)
+
+
 @dataclass(frozen=True)
 class Bound:
     """A closed window ``[lo, hi]`` of steps, relative to the instant of evaluation."""
