@@ -11,7 +11,7 @@ from .diagnose import infeasibility_reasons
 from .errors import InputError, NoPlanError, SolverError, VerificationError
 from .bounds import manhattan_lower_bound
 from .model.core import ge, le
-from .model.encoder import Encoding
+from .model.encoder import FORMULATIONS, Encoding
 from .plan import Plan
 from .spec import ast
 from .verify import trace_tasks, verify_plan
@@ -29,6 +29,7 @@ class Request:
     max_horizon: int = 30
     solver: str = "cbc"
     time_limit: float | None = None
+    formulation: str = "tight"
 
 
 @dataclass
@@ -46,6 +47,8 @@ class Planner:
             raise InputError(f"unknown objective '{request.objective}'; choose one of: {', '.join(OBJECTIVES)}")
         if request.horizon is not None and request.horizon < 1:
             raise InputError("--horizon must be at least 1")
+        if request.formulation not in FORMULATIONS:
+            raise InputError(f"unknown formulation '{request.formulation}'; choose one of: {', '.join(FORMULATIONS)}")
         if request.max_horizon < 1:
             raise InputError("--max-horizon must be at least 1")
         self.mission, self.world, self.request = mission, world, request
@@ -64,7 +67,7 @@ class Planner:
 
     def encode(self, horizon: int) -> Encoding:
         started = time.perf_counter()
-        encoding = Encoding(self.mission.formula, self.world, horizon, sorted(self.mission.objects()))
+        encoding = Encoding(self.mission.formula, self.world, horizon, sorted(self.mission.objects()), self.request.formulation)
         self.build_ms += (time.perf_counter() - started) * 1000
         return encoding
 

@@ -58,7 +58,7 @@ class Lowering:
         for c in model.constraints:
             add(self._row(_affine(c.expr, pv), c.sense), "lin")
         for imp in model.implications:
-            for row in self._big_m(imp.literal, imp.constraint, pv):
+            for row in self._big_m(imp.literal, imp.constraint, pv, model.global_big_m):
                 add(row, "imp")
         for clause in model.clauses:
             if clause.literals:
@@ -74,9 +74,11 @@ class Lowering:
         return {Sense.LE: expr <= 0, Sense.GE: expr >= 0, Sense.EQ: expr == 0}[sense]
 
     @staticmethod
-    def _big_m(lit: Literal, con: Constraint, pv: dict[Var, pulp.LpVariable]):
+    def _big_m(lit: Literal, con: Constraint, pv: dict[Var, pulp.LpVariable], global_m: float | None):
         """``lit => expr (sense) 0`` as rows ``expr <= M (1 - lit)`` with the tightest M the bounds allow."""
         lo, hi = con.expr.bounds()
+        if global_m is not None:
+            lo, hi = min(lo, -global_m), max(hi, global_m)
         expr = _affine(con.expr, pv)
         off = 1 - _literal(lit, pv)
         if con.sense in (Sense.LE, Sense.EQ) and hi > 0:

@@ -174,6 +174,9 @@ class Model:
     implications: list[Implication] = field(default_factory=list)
     clauses: list[Clause] = field(default_factory=list)
     objective: LinExpr = field(default_factory=LinExpr)
+    global_big_m: float | None = None
+    """When set, a MILP lowering uses this one constant for every implication, as the slides do,
+    instead of the tightest M each one's bounds allow (kept to measure what that costs)."""
 
     def var(self, name: str, lo: float, hi: float) -> Var:
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:

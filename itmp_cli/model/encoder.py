@@ -98,17 +98,26 @@ def _decide(value: float, op: str) -> bool:
     }[op]
 
 
+FORMULATIONS = ("tight", "slides")
+"""``tight``: the default (docs/encoding.md). ``slides``: the source slides' formulation, one global
+big-M for every implication, kept selectable so that the benchmarks show what each improvement buys."""
+SLIDES_BIG_M = 1e6
+
+
 class Encoding:
     """The model of one horizon, with handles to read a plan back from a solution."""
 
-    def __init__(self, formula: ast.Formula, world: World, horizon: int, objects: list[int]):
+    def __init__(self, formula: ast.Formula, world: World, horizon: int, objects: list[int], formulation: str = "tight"):
         if horizon < 1:
             raise ValueError("the horizon must be at least 1")
+        if formulation not in FORMULATIONS:
+            raise ValueError(f"unknown formulation {formulation!r}")
+        self.formulation = formulation
         self.world = world
         self.K = horizon
         self.objects = objects
         self.headings = world.headings()
-        self.model = Model()
+        self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None)
         self._cache: dict[tuple[ast.Formula, int, bool], Lit] = {}
         self._dynamics()
         self.motion = self._manhattan()
