@@ -1,40 +1,51 @@
-"""Lower bounds on a mission's optimal Manhattan length from exact shortest paths.
+"""Lower bounds and first plans for a mission from exact shortest paths.
 
 A task chain ``T1 U T2 U ... U Tn`` (at the top level, under ``F``, or as a
-conjunct) makes the robot visit, in this order, one pose per task. When those
-poses are known in advance, the cheapest way to visit them — over every allowed
-approach heading, along exact shortest paths — is a lower bound on the length of
-every plan of every horizon. A horizon whose optimum meets it is globally optimal.
+conjunct) makes the robot complete, in this order, tasks whose poses are often
+known in advance. The cheapest way to visit those poses — over every allowed
+approach heading, along exact shortest paths — is then a lower bound on the
+length of every plan of every horizon; a horizon whose optimum meets it is
+globally optimal.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from .geometry import Pt, chain_cost
 from .spec import ast
 from .world import World
 
 
-def _poses_in_front(world: World, obj: int, target: Pt) -> list[Pt]:
-    return [pose for _, pose in world.poses_in_front(obj, target)]
+@dataclass(frozen=True)
+class Stage:
+    """A task of a forced chain and the poses (heading or None for any, point) that complete it."""
+
+    task: ast.Task
+    poses: tuple[tuple[float | None, Pt], ...]
+
+    @property
+    def points(self) -> list[Pt]:
+        return [p for _, p in self.poses]
 
 
-def _task_poses(task: ast.Task, world: World, first: bool) -> list[Pt] | None:
-    """Where the robot must be when ``task`` completes, or None when that is not fixed in advance."""
+def _task_poses(task: ast.Task, world: World, first: bool) -> tuple[tuple[float | None, Pt], ...] | None:
+    """Where the robot is when ``task`` completes, or None when that is not fixed in advance."""
     match task:
         case ast.GoTo(target):
-            return [world.point(ast.place(target))]
+            return ((None, world.point(ast.place(target))),)
         case ast.GoHome():
-            return [world.robot.home_point]
+            return ((None, world.robot.home_point),)
         case ast.DropOff(obj, target) if target is not None:
-            return _poses_in_front(world, obj, world.point(ast.place(target)))
+            return tuple(world.poses_in_front(obj, world.point(ast.place(target))))
         case ast.PickUp(obj) if first:
             # Only the first task: a later pick-up may find the object moved by an earlier, unasked one.
-            return _poses_in_front(world, obj, world.object(obj).position)
+            return tuple(world.poses_in_front(obj, world.object(obj).position))
     return None
 
 
-def chain_stages(f: ast.Formula, world: World) -> list[list[Pt]]:
-    """Candidate poses of the longest prefix of a task chain the formula forces, in order."""
+def chain_stages(f: ast.Formula, world: World) -> list[Stage]:
+    """The longest prefix of a task chain the formula forces, in order."""
     match f:
         case ast.And(a, b):
             return max(chain_stages(a, world), chain_stages(b, world), key=len)
@@ -43,8 +54,8 @@ def chain_stages(f: ast.Formula, world: World) -> list[list[Pt]]:
     return _chain(f, world, bare_task=False)  # a bare task at the top level can never hold
 
 
-def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[list[Pt]]:
-    stages: list[list[Pt]] = []
+def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[Stage]:
+    stages: list[Stage] = []
     while True:
         if isinstance(node, ast.Until) and isinstance(node.left, ast.Task):
             task, rest = node.left, node.right
@@ -55,7 +66,7 @@ def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[list[Pt]]:
         poses = _task_poses(task, world, first=not stages)
         if poses is None:
             return stages
-        stages.append(poses)
+        stages.append(Stage(task, poses))
         if rest is None:
             return stages
         node = rest
@@ -67,4 +78,4 @@ def manhattan_lower_bound(mission: ast.Mission, world: World) -> float | None:
     if not stages:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]
-    return chain_cost(world.robot.start, stages, world.workspace, obstacles, metric="manhattan")
+    return chain_cost(world.robot.start, [s.points for s in stages], world.workspace, obstacles, metric="manhattan")

@@ -52,6 +52,17 @@ _VIRTUAL_ORIGIN = "virtual origin of chain_cost"
 """A node label that cannot clash with the coordinate-pair nodes of the graphs."""
 
 
+@dataclass(frozen=True)
+class Chain:
+    """The cheapest visit of one candidate per stage, in order."""
+
+    cost: float
+    choices: tuple[int, ...]
+    """Index of the chosen candidate in each stage."""
+    legs: tuple[Path, ...]
+    """The shortest path of each leg: start to the first choice, then choice to choice."""
+
+
 def chain_cost(
     start: Pt,
     stages: Sequence[Sequence[Pt]],
@@ -59,27 +70,53 @@ def chain_cost(
     obstacles: Sequence[Rect],
     metric: str = "manhattan",
 ) -> float | None:
-    """Least total length of visiting one candidate of every stage in order, starting at ``start``.
+    """Least total length of visiting one candidate of every stage in order, starting at ``start``."""
+    chain = chain_path(start, stages, workspace, obstacles, metric)
+    return None if chain is None else chain.cost
+
+
+def chain_path(
+    start: Pt,
+    stages: Sequence[Sequence[Pt]],
+    workspace: Rect,
+    obstacles: Sequence[Rect],
+    metric: str = "manhattan",
+) -> Chain | None:
+    """The cheapest visit of one candidate of every stage in order, starting at ``start``.
 
     A layered dynamic programme: a virtual origin joined to each candidate reached so far, with the cost
     of reaching it as the edge weight, turns every layer into one Dijkstra run on a shared graph.
     Candidates that are not free are ignored; None if ``start`` is not free or some stage is unreachable.
     """
-    build_graph = _metric(metric)[0]
+    build_graph, distance = _metric(metric)
     origin = _as_point(start)
     if not free(origin, workspace, obstacles):
         return None
-    layers = [[c for c in map(_as_point, stage) if free(c, workspace, obstacles)] for stage in stages]
-    graph = build_graph([origin, *(c for layer in layers for c in layer)], workspace, obstacles)
-    reached = {origin: 0.0}
+    layers = [[(i, c) for i, c in enumerate(map(_as_point, stage)) if free(c, workspace, obstacles)] for stage in stages]
+    graph = build_graph([origin, *(c for layer in layers for _, c in layer)], workspace, obstacles)
+    reached: dict[Pt, float] = {origin: 0.0}
+    # per layer: candidate -> (index in its stage, predecessor point, node path from the predecessor)
+    back: list[dict[Pt, tuple[int, Pt, list[Pt]]]] = []
     for layer in layers:
         graph.add_weighted_edges_from((_VIRTUAL_ORIGIN, p, cost) for p, cost in reached.items())
-        distances = nx.single_source_dijkstra_path_length(graph, _VIRTUAL_ORIGIN)
+        distances, paths = nx.single_source_dijkstra(graph, _VIRTUAL_ORIGIN)
         graph.remove_node(_VIRTUAL_ORIGIN)
-        reached = {c: distances[c] for c in layer if c in distances}
+        hops = {c: (i, paths[c][1], paths[c][1:]) for i, c in layer if c in distances}
+        reached = {c: distances[c] for c in hops}
         if not reached:
             return None
-    return min(reached.values())
+        back.append(hops)
+    here = min(reached, key=lambda c: (reached[c], c))
+    cost = reached[here]
+    choices: list[int] = []
+    legs: list[Path] = []
+    for hops in reversed(back):
+        index, before, nodes = hops[here]
+        points = _bends_only(nodes)
+        choices.append(index)
+        legs.append(Path(math.fsum(distance(a, b) for a, b in zip(points, points[1:])), points))
+        here = before
+    return Chain(cost, tuple(reversed(choices)), tuple(reversed(legs)))
 
 
 # --------------------------------------------------------------------------- Manhattan: the Hanan grid

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 from .backends import Result, Status, get_backend
@@ -12,7 +12,8 @@ from .errors import InputError, NoPlanError, SolverError, VerificationError
 from .bounds import manhattan_lower_bound
 from .model.core import ge, le
 from .model.encoder import FORMULATIONS, Encoding
-from .plan import Plan
+from .firstplan import geometric_plan
+from .plan import Plan, Waypoint
 from .spec import ast
 from .verify import trace_tasks, verify_plan
 from .world import World
@@ -58,7 +59,14 @@ class Planner:
         self.build_ms = 0.0
         self.solve_ms = 0.0
         self.last: Attempt | None = None
-        self.bound = manhattan_lower_bound(mission, world) if request.objective == "manhattan" else None
+        self.bound: float | None = None
+        self.first: list[Waypoint] | None = None
+        if request.objective == "manhattan":
+            started = time.perf_counter()
+            self.bound = manhattan_lower_bound(mission, world)
+            found = geometric_plan(mission, world) if self.bound is not None else None
+            self.first = None if found is None else found[0]
+            self.build_ms += (time.perf_counter() - started) * 1000
 
     def _remaining(self) -> float | None:
         if self.deadline is None:
@@ -83,6 +91,8 @@ class Planner:
             encoding.model.minimise(encoding.motion)
             if self.bound is not None:  # valid at every horizon; lets the solver stop at the bound
                 encoding.model.add(ge(encoding.motion, self.bound))
+            if self.first is not None and len(self.first) <= horizon + 1:
+                encoding.model.start = encoding.start_from(_padded(self.first, horizon))
             result = self._solve(encoding, optimise=True)
         else:  # fewest GoTo steps, then the shortest such plan
             encoding.model.minimise(encoding.moving_steps())
@@ -112,6 +122,9 @@ class Planner:
             found = self.attempt(self.request.horizon)
             self._raise_for(found.result, self.request.horizon)
             return found
+        if self.first is not None and len(self.first) - 1 <= self.request.max_horizon:
+            # The geometric first plan is globally optimal: its horizon needs no search.
+            return self.attempt(len(self.first) - 1)
         best: Attempt | None = None
         for horizon in range(1, self.request.max_horizon + 1):
             current = self.attempt(horizon)
@@ -181,6 +194,13 @@ class Planner:
         if result.status is not Status.OPTIMAL:
             return None
         return "global" if self._meets_bound(result) else "horizon"
+
+
+def _padded(waypoints: list[Waypoint], horizon: int) -> list[Waypoint]:
+    """The plan extended to ``horizon`` steps by staying put at the end."""
+    last = waypoints[-1]
+    stays = [replace(last, k=k, primitive="Stay", object=None, target=None) for k in range(len(waypoints), horizon + 1)]
+    return waypoints + stays
 
 
 def _improves(new: float | None, old: float | None) -> bool:

@@ -137,6 +137,10 @@ class Constraint:
         lo, hi = self.expr.bounds()
         return {Sense.LE: hi <= 0, Sense.GE: lo >= 0, Sense.EQ: lo == hi == 0}[self.sense]
 
+    def holds(self, values: Mapping[Var, float], tolerance: float = 1e-7) -> bool:
+        v = self.expr.value(values)
+        return {Sense.LE: v <= tolerance, Sense.GE: v >= -tolerance, Sense.EQ: abs(v) <= tolerance}[self.sense]
+
     def never_true(self) -> bool:
         lo, hi = self.expr.bounds()
         return {Sense.LE: lo > 0, Sense.GE: hi < 0, Sense.EQ: lo > 0 or hi < 0}[self.sense]
@@ -174,6 +178,8 @@ class Model:
     implications: list[Implication] = field(default_factory=list)
     clauses: list[Clause] = field(default_factory=list)
     objective: LinExpr = field(default_factory=LinExpr)
+    start: dict[Var, float] | None = None
+    """A full assignment a back end may use as a warm start (e.g. from a geometric first plan)."""
     global_big_m: float | None = None
     """When set, a MILP lowering uses this one constant for every implication, as the slides do,
     instead of the tightest M each one's bounds allow (kept to measure what that costs)."""
@@ -207,6 +213,15 @@ class Model:
 
     def minimise(self, objective: LinExpr) -> None:
         self.objective = objective
+
+    def satisfied_by(self, values: Mapping[Var, float]) -> bool:
+        """Whether an assignment meets every bound, constraint, implication and clause."""
+        return (
+            all(v.lo - 1e-7 <= values[v] <= v.hi + 1e-7 for v in self.variables)
+            and all(c.holds(values) for c in self.constraints)
+            and all(c.constraint.holds(values) for c in self.implications if c.literal.value(values))
+            and all(any(lit.value(values) for lit in c.literals) for c in self.clauses)
+        )
 
     @property
     def binaries(self) -> list[Var]:

@@ -9,12 +9,13 @@ constructions, each used in the one direction that matters.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..plan import Waypoint
 from ..spec import ast
 from ..world import World, normalise_heading, pose_offset
-from .core import LinExpr, Literal, Model, Var, eq, ge, le
+from .core import Constraint, LinExpr, Literal, Model, Var, eq, ge, le
 
 TOLERANCE = 0.01
 """τ of docs/semantics.md: the checker's slack on every comparison."""
@@ -119,6 +120,10 @@ class Encoding:
         self.headings = world.headings()
         self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None)
         self._cache: dict[tuple[ast.Formula, int, bool], Lit] = {}
+        # What each auxiliary variable stands for, so a start can be completed from a trace.
+        self._sides: list[list[tuple[Var, list[Constraint]]]] = []
+        self._absolute: list[tuple[Var, LinExpr]] = []
+        self._derived: list[tuple[Var, Callable[[dict[Var, float]], bool]]] = []
         self._dynamics()
         self.motion = self._manhattan()
         core = desugar(formula, world)
@@ -215,8 +220,9 @@ class Encoding:
                     b = m.binary(f"side_{name}_{side}_{s}")
                     for c in ends:
                         m.implies(Literal(b), c)
-                    sides.append(Literal(b))
-                m.clause(sides)
+                    sides.append((b, ends))
+                m.clause(Literal(b) for b, _ in sides)
+                self._sides.append(sides)
 
     def _manhattan(self) -> LinExpr:
         """Σ |Δx| + |Δy| through one auxiliary per axis and step."""
@@ -225,6 +231,7 @@ class Encoding:
         for s in range(1, self.K + 1):
             for axis, coords, span in (("x", self.x, ws.x.hi - ws.x.lo), ("y", self.y, ws.y.hi - ws.y.lo)):
                 d = m.var(f"d{axis}_{s}", 0.0, span)
+                self._absolute.append((d, coords[s] - coords[s - 1]))
                 m.add(ge(d, coords[s] - coords[s - 1]))
                 m.add(ge(d, coords[s - 1] - coords[s]))
                 total = total + d
@@ -256,6 +263,39 @@ class Encoding:
             points.append(Waypoint(k, primitive, pose[0], pose[1], heading, carrying, objects, obj, target))
         return points
 
+    def start_from(self, waypoints: list[Waypoint]) -> dict[Var, float] | None:
+        """A full assignment of the model that realises ``waypoints``, or None if the model rejects it.
+
+        Primary variables come from the trace; every auxiliary one is set to what it stands for, in
+        creation order (a connective's parts exist before it).
+        """
+        if len(waypoints) != self.K + 1:
+            return None
+        values: dict[Var, float] = {v: 0.0 for v in self.model.variables}
+        for k, w in enumerate(waypoints):
+            values[self.x[k]], values[self.y[k]] = w.x, w.y
+            if w.theta not in self.headings:
+                return None
+            values[self.h[k][self.headings.index(w.theta)]] = 1.0
+            for j in self.objects:
+                values[self.carry[j][k]] = 1.0 if w.carrying == j else 0.0
+                values[self.ox[j][k]], values[self.oy[j][k]] = w.objects[j]
+            if k > 0:
+                kind = w.primitive if w.object is None else f"{w.primitive}_{w.object}"
+                if kind not in self.step[k]:
+                    return None
+                values[self.step[k][kind]] = 1.0
+        for d, expr in self._absolute:
+            values[d] = abs(expr.value(values))
+        for sides in self._sides:
+            chosen = next((b for b, ends in sides if all(c.holds(values) for c in ends)), None)
+            if chosen is None:
+                return None
+            values[chosen] = 1.0
+        for var, holds in self._derived:
+            values[var] = 1.0 if holds(values) else 0.0
+        return values if self.model.satisfied_by(values) else None
+
     # ------------------------------------------------------------------ formulas
 
     def _assert(self, lit: Lit) -> None:
@@ -280,6 +320,8 @@ class Encoding:
         if len(lits) == 1:
             return lits[0]
         z = Literal(self.model.binary(f"{'or' if is_or else 'and'}_{len(self.model.variables)}"))
+        combine = any if is_or else all
+        self._derived.append((z.var, lambda values: combine(lit.value(values) for lit in lits)))
         if is_or:
             self.model.clause([~z, *lits])
         else:
@@ -387,6 +429,7 @@ class Encoding:
         if constraint.never_true():
             return False
         z = Literal(self.model.binary(f"rel_{len(self.model.variables)}"))
+        self._derived.append((z.var, constraint.holds))
         self.model.implies(z, constraint)
         return z
 
