@@ -17,6 +17,7 @@ import typer
 from rich.console import Console
 
 from . import __version__
+from .backends import available_solvers, get_backend
 from .diagnose import check_references, warnings_for
 from .errors import InputError, ItmpError, VerificationError
 from .io_util import write_atomic, write_atomic_with
@@ -33,17 +34,6 @@ app = typer.Typer(
     help="Optimized integrated task and motion planning: CLTLB(D) missions to optimal waypoint plans.",
 )
 err = Console(stderr=True, highlight=False, soft_wrap=True)
-
-
-class Objective(str, Enum):
-    manhattan = "manhattan"
-    feasible = "feasible"
-    waypoints = "waypoints"
-
-
-class Solver(str, Enum):
-    cbc = "cbc"
-    highs = "highs"
 
 
 class Format(str, Enum):
@@ -63,6 +53,14 @@ def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
 ) -> None:
     """itmp plans robot missions written in CLTLB(D)."""
+
+
+def _solver_name(name: str) -> str:
+    """Validate ``--solver`` while parsing, so a bad name is a usage error like any other option's."""
+    try:
+        return get_backend(name).name
+    except InputError as e:
+        raise typer.BadParameter(str(e)) from None
 
 
 def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission, World | None]:
@@ -101,23 +99,30 @@ def _reported() -> Iterator[None]:
 def plan(
     spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text)."),
     world: Path = typer.Argument(..., help="World file (YAML)."),
-    objective: Objective = typer.Option(Objective.manhattan, help="What to minimise."),
+    objective: str = typer.Option(
+        "manhattan",
+        help="What to minimise: manhattan, euclidean, waypoints (fewest GoTo steps, then manhattan), feasible, "
+        "or a comma-separated sequence solved lexicographically, e.g. waypoints,euclidean.",
+    ),
+    gap: float = typer.Option(0.001, help="Relative gap at which the Euclidean refinement stops."),
     horizon: Optional[int] = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
     max_horizon: int = typer.Option(30, min=1, help="Largest K the automatic horizon search tries."),
-    solver: Solver = typer.Option(Solver.cbc, help="Solver to use."),
+    solver: str = typer.Option("cbc", callback=_solver_name, help="Solver: cbc, highs, z3, or another one 'itmp solvers' lists."),
     time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
     format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
-    export_model: Optional[Path] = typer.Option(None, help="Write the final model as FILE.lp or FILE.mps."),
+    export_model: Optional[Path] = typer.Option(None, help="Write the final model as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
     no_timing: bool = typer.Option(False, "--no-timing", help="Leave out build and solve times."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
     with _reported():
-        if export_model is not None and export_model.suffix.lower() not in (".lp", ".mps"):
-            raise InputError(f"--export-model needs a .lp or .mps file name, got '{export_model}'")
+        backend = get_backend(solver)
+        suffixes = backend.export_suffixes
+        if export_model is not None and export_model.suffix.lower() not in suffixes:
+            raise InputError(f"--export-model with {backend.name} needs a {' or '.join(suffixes)} file name, got '{export_model}'")
         mission, w = _load(spec, world, quiet)
-        request = Request(objective.value, horizon, max_horizon, solver.value, time_limit)
+        request = Request(objective, horizon, max_horizon, backend.name, time_limit, gap=gap)
         show = not quiet and sys.stderr.isatty()
         with err.status("planning") if show else contextlib.nullcontext() as status:
             progress = (lambda msg: status.update(msg)) if show else None
@@ -166,6 +171,15 @@ def verify(
         typer.echo(f"{plan_file}: valid")
 
 
+@app.command()
+def solvers() -> None:
+    """List the solvers usable on this machine, with their versions."""
+    with _reported():
+        rows = [("name", "version"), *available_solvers()]
+        width = max(len(name) for name, _ in rows)
+        typer.echo("\n".join(f"{name:<{width}}  {version}" for name, version in rows))
+
+
 def _emit(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)
@@ -175,6 +189,49 @@ def _emit(text: str, output: Path | None) -> None:
             write_atomic(output, text)
         except OSError as e:
             raise InputError(f"cannot write {output}: {e.strerror}") from None
+
+
+@app.command()
+def bench(
+    family: Optional[list[str]] = typer.Option(None, "--family", help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop."),
+    sizes: Optional[str] = typer.Option(None, help="Comma-separated sizes for every chosen family, e.g. 1,2,4."),
+    solver: Optional[list[str]] = typer.Option(None, "--solver", help="Solver to run (repeatable)."),
+    baseline: str = typer.Option("cbc", help="Solver the ratio column compares against."),
+    formulation: Optional[list[str]] = typer.Option(None, "--formulation", help="tight or slides (repeatable; default tight)."),
+    time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds per run (default: the preset's)."),
+    quick: bool = typer.Option(False, "--quick", help="The few-minute preset (the default)."),
+    full: bool = typer.Option(False, "--full", help="The large preset."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Also write the report as FILE.csv or FILE.json (atomically)."),
+    plot_file: Optional[Path] = typer.Option(None, "--plot", metavar="FILE.png", help="Plot total time against size (needs itmp[plot])."),
+    write_scenarios: Optional[Path] = typer.Option(None, metavar="DIR", help="Write the chosen instances as spec and world files, and run nothing."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress on stderr."),
+) -> None:
+    """Plan generated scenario families with several solvers, each run in its own process, and report the times."""
+    from . import bench as benchmarks
+
+    with _reported():
+        if quick and full:
+            raise InputError("choose one of --quick and --full")
+        try:
+            size_list = None if sizes is None else [int(s) for s in sizes.split(",") if s.strip()]
+        except ValueError:
+            raise InputError(f"--sizes needs comma-separated whole numbers, got '{sizes}'") from None
+        say = (lambda _msg: None) if quiet else (lambda msg: err.print(msg, markup=False))
+        config = benchmarks.configure("full" if full else "quick", family, size_list, solver, formulation, time_limit, baseline, say)
+        if write_scenarios is not None:
+            typer.echo("\n".join(str(p) for p in benchmarks.write_scenarios(config, write_scenarios)))
+            return
+        if output is not None:
+            benchmarks.report_text([], config, output)  # a bad suffix fails now, not after the runs
+        if plot_file is not None:
+            benchmarks.require_matplotlib()
+        rows = benchmarks.run_bench(config, say)
+        sys.stdout.write(benchmarks.render_table(rows, config))
+        sys.stdout.flush()
+        if output is not None:
+            _emit(benchmarks.report_text(rows, config, output), output)
+        if plot_file is not None:
+            benchmarks.plot(rows, plot_file)
 
 
 def main() -> None:

@@ -54,6 +54,10 @@ class Plan:
     verified: bool = False
     bound: float | None = None
     optimality: str | None = None
+    values: dict[str, float] = field(default_factory=dict)
+    """Each criterion of the objective sequence and its value."""
+    refinement: dict[str, float] | None = None
+    """Euclidean objective: the relative gap reached and the number of rounds."""
 
     @property
     def horizon(self) -> int:
@@ -69,7 +73,10 @@ class Plan:
             "objective": {
                 "kind": self.objective_kind,
                 "value": rounded(self.objective_value),
+                "values": {kind: rounded(v) for kind, v in self.values.items()},
                 "bound": None if self.bound is None else rounded(self.bound),
+                **({} if self.refinement is None else {
+                    "gap": round(self.refinement["gap"], 6), "rounds": int(self.refinement["rounds"])}),
             },
             "optimality": self.optimality,
             "horizon": self.horizon,

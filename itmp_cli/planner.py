@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 from typing import Callable
@@ -18,9 +19,27 @@ from .spec import ast
 from .verify import trace_tasks, verify_plan
 from .world import World
 
-OBJECTIVES = ("manhattan", "feasible", "waypoints")
+OBJECTIVES = ("manhattan", "euclidean", "waypoints", "feasible")
 IMPROVEMENT = 1e-6
 """Relative decrease of the optimum that counts as an improvement in the horizon search."""
+EUCLIDEAN_DIRECTIONS = 8
+"""Initial directions of the polygonal approximation: relative error at most 1 − cos(π/8) ≈ 7.6 %."""
+EUCLIDEAN_MAX_ROUNDS = 40
+
+
+def parse_objectives(text: str) -> tuple[str, ...]:
+    """``waypoints,manhattan`` → ('waypoints', 'manhattan'); ``waypoints`` alone means fewest, then shortest."""
+    kinds = tuple(part.strip() for part in text.split(",") if part.strip())
+    unknown = [k for k in kinds if k not in OBJECTIVES]
+    if not kinds or unknown:
+        raise InputError(f"unknown objective '{text}'; choose from {', '.join(OBJECTIVES)}, or a comma-separated sequence")
+    if len(set(kinds)) != len(kinds):
+        raise InputError(f"objective '{text}' names a criterion twice")
+    if "feasible" in kinds and len(kinds) > 1:
+        raise InputError("'feasible' cannot be combined with other objectives")
+    if "euclidean" in kinds[:-1]:
+        raise InputError("'euclidean' can only be the last objective of a sequence")
+    return ("waypoints", "manhattan") if kinds == ("waypoints",) else kinds
 
 
 @dataclass(frozen=True)
@@ -31,6 +50,8 @@ class Request:
     solver: str = "cbc"
     time_limit: float | None = None
     formulation: str = "tight"
+    gap: float = 0.001
+    """Relative gap at which the Euclidean refinement stops."""
 
 
 @dataclass
@@ -40,12 +61,17 @@ class Attempt:
     encoding: Encoding
     result: Result
     build_ms: float
+    scores: tuple[float, ...] = ()
+    """The value of each objective of the sequence, for lexicographic comparison."""
+    euclidean: dict[str, float] | None = None
+    """For a Euclidean objective: the proven lower bound, the relative gap and the number of rounds."""
 
 
 class Planner:
     def __init__(self, mission: ast.Mission, world: World, request: Request, progress: Callable[[str], None] | None = None):
-        if request.objective not in OBJECTIVES:
-            raise InputError(f"unknown objective '{request.objective}'; choose one of: {', '.join(OBJECTIVES)}")
+        self.kinds = parse_objectives(request.objective)
+        if not 0 < request.gap < 1:
+            raise InputError("--gap must lie strictly between 0 and 1")
         if request.horizon is not None and request.horizon < 1:
             raise InputError("--horizon must be at least 1")
         if request.formulation not in FORMULATIONS:
@@ -61,11 +87,12 @@ class Planner:
         self.last: Attempt | None = None
         self.bound: float | None = None
         self.first: list[Waypoint] | None = None
-        if request.objective == "manhattan":
+        if self.kinds != ("feasible",):
             started = time.perf_counter()
-            self.bound = manhattan_lower_bound(mission, world)
-            found = geometric_plan(mission, world) if self.bound is not None else None
+            found = geometric_plan(mission, world)
             self.first = None if found is None else found[0]
+            if self.kinds[0] == "manhattan":
+                self.bound = manhattan_lower_bound(mission, world)
             self.build_ms += (time.perf_counter() - started) * 1000
 
     def _remaining(self) -> float | None:
@@ -80,34 +107,72 @@ class Planner:
         return encoding
 
     def attempt(self, horizon: int) -> Attempt:
-        """Build and solve one horizon with the requested objective."""
+        """Build and solve one horizon: each objective of the sequence in turn, the earlier ones held fixed."""
         self.progress(f"horizon {horizon}: solving")
         build_before = self.build_ms
         encoding = self.encode(horizon)
-        kind = self.request.objective
-        if kind == "feasible":
+        if self.kinds == ("feasible",):
             result = self._solve(encoding, optimise=False)
-        elif kind == "manhattan":
-            encoding.model.minimise(encoding.motion)
-            if self.bound is not None:  # valid at every horizon; lets the solver stop at the bound
-                encoding.model.add(ge(encoding.motion, self.bound))
-            if self.first is not None and len(self.first) <= horizon + 1:
-                encoding.model.start = encoding.start_from(_padded(self.first, horizon))
-            result = self._solve(encoding, optimise=True)
-        else:  # fewest GoTo steps, then the shortest such plan
-            encoding.model.minimise(encoding.moving_steps())
-            first = self._solve(encoding, optimise=True)
-            result = first
-            if first.status.has_plan:
-                fewest = round(first.objective)
-                encoding.model.add(le(encoding.moving_steps(), fewest))
-                encoding.model.minimise(encoding.motion)
-                second = self._solve(encoding, optimise=True)
-                if second.status.has_plan:
-                    status = Status.OPTIMAL if first.status is second.status is Status.OPTIMAL else Status.FEASIBLE
-                    result = Result(status, second.values, float(fewest), first.solve_ms + second.solve_ms)
-        self.last = Attempt(encoding, result, self.build_ms - build_before)
+            self.last = Attempt(encoding, result, self.build_ms - build_before, (0.0,))
+            return self.last
+        results: list[Result] = []
+        scores: list[float] = []
+        euclidean = None
+        for i, kind in enumerate(self.kinds):
+            if kind == "euclidean":
+                result, euclidean = self._euclidean(encoding)
+            else:
+                expr = encoding.motion if kind == "manhattan" else encoding.moving_steps()
+                encoding.model.minimise(expr)
+                if i == 0:
+                    self._accelerate(encoding, horizon, kind)
+                result = self._solve(encoding, optimise=True)
+            results.append(result)
+            if not result.status.has_plan:
+                break
+            score = float(round(result.objective)) if kind == "waypoints" else float(result.objective)
+            scores.append(score)
+            if i < len(self.kinds) - 1:  # hold this criterion at its optimum for the next ones
+                encoding.model.add(le(expr, score + IMPROVEMENT * max(1.0, abs(score))))
+                encoding.model.start = None
+        final = results[-1]
+        if final.status.has_plan:
+            status = Status.OPTIMAL if all(r.status is Status.OPTIMAL for r in results) else Status.FEASIBLE
+            if euclidean is not None and euclidean["gap"] > self.request.gap:
+                status = Status.FEASIBLE
+            final = Result(status, final.values, scores[0], sum(r.solve_ms for r in results))
+        self.last = Attempt(encoding, final, self.build_ms - build_before, tuple(scores), euclidean)
         return self.last
+
+    def _accelerate(self, encoding: Encoding, horizon: int, kind: str) -> None:
+        """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start."""
+        if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
+            encoding.model.add(ge(encoding.motion, self.bound))
+        if self.first is not None and len(self.first) <= horizon + 1:
+            encoding.model.start = encoding.start_from(_padded(self.first, horizon))
+
+    def _euclidean(self, encoding: Encoding) -> tuple[Result, dict[str, float]]:
+        """Minimise the polygonal lower approximation, cutting along the plan's own directions, until the
+        true length of the plan and the proven bound agree within the gap."""
+        encoding.model.minimise(encoding.euclidean_lengths(EUCLIDEAN_DIRECTIONS))
+        rounds, solve_ms = 0, 0.0
+        while True:
+            rounds += 1
+            result = self._solve(encoding, optimise=True)
+            solve_ms += result.solve_ms
+            if not result.status.has_plan:
+                return result, {}
+            steps = encoding.steps_of(result.values)
+            length = math.fsum(math.hypot(dx, dy) for dx, dy in steps)
+            bound = result.objective if result.status is Status.OPTIMAL else 0.0
+            gap = 0.0 if length <= 1e-9 else max(0.0, (length - bound) / length)
+            if gap <= self.request.gap or rounds >= EUCLIDEAN_MAX_ROUNDS:
+                break
+            new = [encoding.add_length_cut(math.atan2(dy, dx)) for dx, dy in steps if math.hypot(dx, dy) > 1e-9]
+            if not any(new):
+                break
+        result = Result(result.status, result.values, length, solve_ms)
+        return result, {"length": length, "bound": bound, "gap": gap, "rounds": float(rounds)}
 
     def _solve(self, encoding: Encoding, optimise: bool) -> Result:
         result = self.backend.solve(encoding.model, time_limit=self._remaining(), optimise=optimise)
@@ -122,11 +187,13 @@ class Planner:
             found = self.attempt(self.request.horizon)
             self._raise_for(found.result, self.request.horizon)
             return found
-        if self.first is not None and len(self.first) - 1 <= self.request.max_horizon:
-            # The geometric first plan is globally optimal: its horizon needs no search.
-            return self.attempt(len(self.first) - 1)
         best: Attempt | None = None
-        for horizon in range(1, self.request.max_horizon + 1):
+        lowest = 1
+        if self.first is not None and len(self.first) - 1 <= self.request.max_horizon:
+            # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
+            # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
+            lowest = len(self.first) - 1
+        for horizon in range(lowest, self.request.max_horizon + 1):
             current = self.attempt(horizon)
             status = current.result.status
             if status is Status.INFEASIBLE:
@@ -137,10 +204,10 @@ class Planner:
                 if best is not None:
                     break
                 self._raise_for(current.result, horizon)
-            if best is not None and not _improves(current.result.objective, best.result.objective):
+            if best is not None and not _improves(current.scores, best.scores):
                 break
             best = current
-            if self.request.objective == "feasible" or self._meets_bound(current.result):
+            if self.kinds == ("feasible",) or self._meets_bound(current.result):
                 break
         if best is None:
             self._raise_for(Result(Status.INFEASIBLE), self.request.max_horizon)
@@ -171,13 +238,15 @@ class Planner:
         plan = Plan(
             waypoints=waypoints,
             status=found.result.status.value,
-            objective_kind=self.request.objective,
-            objective_value=found.result.objective or 0.0,
+            objective_kind=",".join(self.kinds),
+            objective_value=found.scores[0],
             solver=self.backend.name,
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,
-            bound=self.bound,
+            bound=self.bound if found.euclidean is None or len(self.kinds) > 1 else found.euclidean["bound"],
             optimality=self._optimality(found.result),
+            values=dict(zip(self.kinds, found.scores)),
+            refinement=None if found.euclidean is None else {k: found.euclidean[k] for k in ("gap", "rounds")},
         )
         plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
         violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
@@ -188,7 +257,6 @@ class Planner:
             )
         plan.verified = True
         return plan
-
 
     def _optimality(self, result: Result) -> str | None:
         if result.status is not Status.OPTIMAL:
@@ -203,7 +271,11 @@ def _padded(waypoints: list[Waypoint], horizon: int) -> list[Waypoint]:
     return waypoints + stays
 
 
-def _improves(new: float | None, old: float | None) -> bool:
-    if new is None or old is None:
-        return False
-    return new < old - IMPROVEMENT * max(1.0, abs(old))
+def _improves(new: tuple[float, ...], old: tuple[float, ...]) -> bool:
+    """Lexicographically better by more than the tolerance."""
+    for a, b in zip(new, old):
+        if a < b - IMPROVEMENT * max(1.0, abs(b)):
+            return True
+        if a > b + IMPROVEMENT * max(1.0, abs(b)):
+            return False
+    return False

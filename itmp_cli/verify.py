@@ -18,7 +18,7 @@ from .world import HOME, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
 PRIMITIVES = ("Start", "GoTo", "PickUp", "DropOff", "Stay")
-OBJECTIVE_KINDS = ("manhattan", "waypoints", "feasible")
+OBJECTIVE_KINDS = ("manhattan", "euclidean", "waypoints", "feasible")
 WAYPOINT_KEYS = ("carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y")
 
 XY = tuple[float, float]
@@ -65,6 +65,8 @@ class _Trace:
     states: tuple[_State, ...]
     objective_kind: str
     objective_value: float
+    objective_values: dict[str, float]
+    """Each criterion of a lexicographic objective (``kind`` a comma-separated sequence) and its value."""
 
     @property
     def horizon(self) -> int:
@@ -136,11 +138,19 @@ def _read_trace(plan: Any) -> _Trace:
     if not isinstance(waypoints, list) or len(waypoints) != horizon + 1:
         count = len(waypoints) if isinstance(waypoints, list) else "no list of"
         raise PlanFormatError(-1, f"horizon {horizon} needs {horizon + 1} waypoints (0..{horizon}), got {count}")
-    if not isinstance(objective, dict) or objective.get("kind") not in OBJECTIVE_KINDS:
-        kinds = " | ".join(OBJECTIVE_KINDS)
-        raise PlanFormatError(-1, f"objective must be {{kind: {kinds}, value}}, got {objective!r}")
+    kinds = str(objective.get("kind", "")).split(",") if isinstance(objective, dict) else []
+    if not kinds or any(kind not in OBJECTIVE_KINDS for kind in kinds):
+        names = " | ".join(OBJECTIVE_KINDS)
+        raise PlanFormatError(-1, f"objective must be {{kind: {names} (or a comma-separated sequence), value}}, got {objective!r}")
     value = _number(objective.get("value"), -1, "objective.value")
-    return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value)
+    raw_values = objective.get("values", {kinds[0]: value})
+    if not isinstance(raw_values, dict) or set(raw_values) - set(kinds):
+        raise PlanFormatError(-1, f"objective.values must map the criteria of {objective['kind']!r} to numbers")
+    values = {kind: _number(v, -1, f"objective.values.{kind}") for kind, v in raw_values.items()}
+    values.setdefault(kinds[0], value)
+    if values[kinds[0]] != value:
+        raise PlanFormatError(-1, "objective.value must be the value of the first criterion")
+    return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value, values)
 
 
 # --------------------------------------------------------------------------- comparisons within τ
@@ -309,18 +319,25 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
     return found
 
 
-def _check_objective(trace: _Trace) -> list[Violation]:
+def _criterion(trace: _Trace, kind: str) -> float:
     steps = list(zip(trace.states, trace.states[1:]))
-    if trace.objective_kind == "manhattan":
-        actual = sum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
-    elif trace.objective_kind == "waypoints":
-        actual = float(sum(1 for state in trace.states if state.primitive == "GoTo"))
-    else:
-        actual = 0.0
-    if abs(trace.objective_value - actual) <= TOLERANCE * (trace.horizon + 1):
-        return []
-    return [Violation(-1, "objective", f"the plan reports {trace.objective_kind} {format_number(trace.objective_value)}"
-                                       f" but its waypoints give {format_number(round(actual, 3))}")]
+    if kind == "manhattan":
+        return math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
+    if kind == "euclidean":
+        return math.fsum(math.hypot(b.x - a.x, b.y - a.y) for a, b in steps)
+    if kind == "waypoints":
+        return float(sum(1 for state in trace.states if state.primitive == "GoTo"))
+    return 0.0
+
+
+def _check_objective(trace: _Trace) -> list[Violation]:
+    found = []
+    for kind, reported in sorted(trace.objective_values.items()):
+        actual = _criterion(trace, kind)
+        if abs(reported - actual) > TOLERANCE * (trace.horizon + 1):
+            found.append(Violation(-1, "objective", f"the plan reports {kind} {format_number(reported)}"
+                                                    f" but its waypoints give {format_number(round(actual, 3))}"))
+    return found
 
 
 # --------------------------------------------------------------------------- the mission

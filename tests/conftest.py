@@ -12,6 +12,23 @@ ROOT = Path(__file__).resolve().parents[1]
 SEED_SPEC = ROOT / "specs" / "seed" / "mission.ltl"
 SEED_WORLD = ROOT / "specs" / "seed" / "world.yaml"
 
+OPERATOR_CASES = [
+    ("F GoTo(dock)", 20500.0, 3),  # right round the wall: 7250 + 6000 + 7250
+    ("F GoHome", 0.0, 1),  # already home: one GoTo of length 0
+    ("F[1, 1] GoTo(-3000, -2000)", 1000.0, 1),
+    ("X X GoTo(-3000, -2000)", 1000.0, 2),
+    ("F (GoTo(-3000, -2000) & X GoTo(-3000, -1000))", 2000.0, 2),
+    ("F GoTo(-3000, -2000) & G x <= -3500 | F GoTo(-4000, -1500)", 500.0, 1),
+    ("G (next(x) - x <= 500) & F GoTo(-2500, -2000)", 1500.0, 3),  # at most 500 in x per step
+    ("F (at(-3000, -2000) & Y at(-4000, -2000))", 1000.0, 1),
+    ("!(G !GoTo(-3000, -2000))", 1000.0, 1),
+    ("F (carrying[1] & Last GoHome)", 8700.0 * 2, 3),
+    ("PickUp[1] U[1, 1] GoTo(3700, 0)", 8700.0 + 1000.0, 3),
+    ("(x < -3999) U GoTo(-4000, 0)", 2000.0, 1),
+    ("F (GoTo(-3000, -2000) & Y (x <= -4000)) & F theta = 90", 1000.0, 1),
+]
+"""(mission on the seed world, optimum computed by hand, horizon of the plan): one per operator."""
+
 
 def run_itmp(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     """Run ``itmp`` in a subprocess, as a shell script would, capturing stdout and stderr apart."""

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, SEED_SPEC, SEED_WORLD, run_itmp
+from conftest import OPERATOR_CASES, ROOT, SEED_SPEC, SEED_WORLD, run_itmp
 from itmp_cli.backends import Status
 from itmp_cli.backends.milp import _status
 from itmp_cli.errors import NoPlanError
@@ -26,7 +26,7 @@ def plan_for(text: str, world, **request) -> dict:
 def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str) -> None:
     plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver)
     assert plan["status"] == "optimal"
-    assert plan["objective"] == {"kind": "manhattan", "value": 42500.0, "bound": 42500.0}
+    assert plan["objective"] == {"kind": "manhattan", "value": 42500.0, "values": {"manhattan": 42500.0}, "bound": 42500.0}
     assert plan["optimality"] == "global"  # the exact chain of shortest legs: no horizon does better
     assert plan["horizon"] == 8 and plan["verified"] is True
     instants = [t["k"] for t in plan["tasks"]]
@@ -34,24 +34,7 @@ def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: 
     assert instants == sorted(instants) and len(set(instants)) == 3
 
 
-@pytest.mark.parametrize(
-    "mission, expected, horizon",
-    [
-        ("F GoTo(dock)", 20500.0, 3),  # right round the wall: 7250 + 6000 + 7250
-        ("F GoHome", 0.0, 1),  # already home: one GoTo of length 0
-        ("F[1, 1] GoTo(-3000, -2000)", 1000.0, 1),
-        ("X X GoTo(-3000, -2000)", 1000.0, 2),
-        ("F (GoTo(-3000, -2000) & X GoTo(-3000, -1000))", 2000.0, 2),
-        ("F GoTo(-3000, -2000) & G x <= -3500 | F GoTo(-4000, -1500)", 500.0, 1),
-        ("G (next(x) - x <= 500) & F GoTo(-2500, -2000)", 1500.0, 3),  # at most 500 in x per step
-        ("F (at(-3000, -2000) & Y at(-4000, -2000))", 1000.0, 1),
-        ("!(G !GoTo(-3000, -2000))", 1000.0, 1),
-        ("F (carrying[1] & Last GoHome)", 8700.0 * 2, 3),
-        ("PickUp[1] U[1, 1] GoTo(3700, 0)", 8700.0 + 1000.0, 3),
-        ("(x < -3999) U GoTo(-4000, 0)", 2000.0, 1),
-        ("F (GoTo(-3000, -2000) & Y (x <= -4000)) & F theta = 90", 1000.0, 1),
-    ],
-)
+@pytest.mark.parametrize("mission, expected, horizon", OPERATOR_CASES)
 def test_operators_give_the_hand_computed_optimum(seed_world, mission: str, expected: float, horizon: int) -> None:
     plan = plan_for(mission, seed_world)
     assert plan["status"] == "optimal" and plan["verified"] is True
@@ -63,9 +46,10 @@ def test_feasible_and_waypoint_objectives(seed_world) -> None:
     spec = SEED_SPEC.read_text()
     feasible = plan_for(spec, seed_world, objective="feasible")
     assert feasible["status"] == "feasible" and feasible["optimality"] is None
-    assert feasible["objective"] == {"kind": "feasible", "value": 0.0, "bound": None}
-    fewest = plan_for(spec, seed_world, objective="waypoints")
-    assert fewest["objective"] == {"kind": "waypoints", "value": 6.0, "bound": None}
+    assert feasible["objective"] == {"kind": "feasible", "value": 0.0, "values": {"feasible": 0.0}, "bound": None}
+    fewest = plan_for(spec, seed_world, objective="waypoints")  # fewest GoTo steps, then the shortest
+    assert fewest["objective"] == {
+        "kind": "waypoints,manhattan", "value": 6.0, "values": {"waypoints": 6.0, "manhattan": 42500.0}, "bound": None}
     assert sum(w["primitive"] == "GoTo" for w in fewest["waypoints"]) == 6
     moves = fewest["waypoints"]
     length = sum(abs(b["x"] - a["x"]) + abs(b["y"] - a["y"]) for a, b in zip(moves, moves[1:]))
@@ -178,7 +162,8 @@ def test_check_prints_the_normalised_formula(tmp_path: Path) -> None:
         ("F PickUp[7]", (), 2, "object 7 is not in the world"),
         ("F GoTo(0, 2000)", ("--max-horizon", "3"), 1, "inside obstacle 'wall'"),
         ("F GoHome", ("--solver", "gurobi-9000"), 2, "Invalid value for '--solver'"),
-        ("F GoHome", ("--objective", "fastest"), 2, "Invalid value for '--objective'"),
+        ("F GoHome", ("--objective", "fastest"), 2, "unknown objective 'fastest'"),
+        ("F GoHome", ("--objective", "euclidean,manhattan"), 2, "'euclidean' can only be the last"),
         ("F GoHome", ("--horizon", "0"), 2, "--horizon"),
         ("F GoHome", ("--export-model", "model.txt"), 2, "needs a .lp or .mps file"),
     ],

@@ -261,7 +261,7 @@ MALFORMED = {
     "horizon mismatch": _set("horizon", 9),
     "horizon not an int": _set("horizon", "8"),
     "waypoints not a list": _set("waypoints", {"0": {}}),
-    "unknown objective": _set("objective", {"kind": "euclidean", "value": 1.0}),
+    "unknown objective": _set("objective", {"kind": "fastest", "value": 1.0}),
     "objective without value": _set("objective", {"kind": "manhattan"}),
     "k out of order": _swap_waypoints,
     "k renumbered": _edit_waypoint(3, "k", 4),

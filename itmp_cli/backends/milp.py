@@ -88,17 +88,21 @@ class Lowering:
 
 
 class MilpBackend:
-    """CBC (bundled with PuLP) or HiGHS (through highspy)."""
+    """CBC (bundled with PuLP), HiGHS (through highspy), or any other PuLP solver by its class name."""
+
+    export_suffixes = (".lp", ".mps")
 
     def __init__(self, solver: str):
         self.name = solver
 
-    def _solver(self, time_limit: float | None, mip: bool = True):
+    def _solver(self, time_limit: float | None, mip: bool = True, warm: bool = False):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if self.name == "cbc":
-                return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip)
-            return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip)
+                return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
+            if self.name == "highs":
+                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
+            return pulp.getSolver(self.name, msg=False, timeLimit=time_limit, mip=mip)
 
     def _run(self, prob: pulp.LpProblem, solver) -> None:
         with warnings.catch_warnings():
@@ -111,9 +115,13 @@ class MilpBackend:
         prob = lowering.problem
         if not optimise:
             prob.setObjective(pulp.LpAffineExpression())
+        warm = model.start is not None
+        if warm:
+            for v, value in model.start.items():
+                lowering.columns[v].setInitialValue(value)
         started = time.perf_counter()
         try:
-            self._run(prob, self._solver(time_limit))
+            self._run(prob, self._solver(time_limit, warm=warm))
         except pulp.PulpSolverError as e:
             return Result(Status.ERROR, message=str(e), solve_ms=_ms(started))
         status = _status(prob)

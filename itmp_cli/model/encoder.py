@@ -8,6 +8,7 @@ constructions, each used in the one direction that matters.
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -237,9 +238,39 @@ class Encoding:
                 total = total + d
         return total
 
+    def euclidean_lengths(self, directions: int) -> LinExpr:
+        """Σ L_s with each L_s an outer polygonal approximation of the step's Euclidean length.
+
+        ``L_s ≥ u·Δp`` for unit vectors u at ``directions`` evenly spaced angles: then
+        ``cos(π/directions)·‖Δp‖ ≤ L_s ≤ ‖Δp‖`` at the optimum, so Σ L_s is a lower bound;
+        ``add_length_cut`` tightens it along any further direction.
+        """
+        m, ws = self.model, self.world.workspace
+        span = math.hypot(ws.x.hi - ws.x.lo, ws.y.hi - ws.y.lo)
+        self.lengths = [m.var(f"len_{s}", 0.0, span) for s in range(1, self.K + 1)]
+        self._cut_angles: set[float] = set()
+        for i in range(directions):
+            self.add_length_cut(2 * math.pi * i / directions)
+        return LinExpr.build((v, 1.0) for v in self.lengths)
+
+    def add_length_cut(self, angle: float) -> bool:
+        """Add ``L_s ≥ (cos a, sin a)·Δp_s`` for every step; False if that direction is already cut."""
+        key = round(math.fmod(angle + 2 * math.pi, 2 * math.pi), 9)
+        if key in self._cut_angles:
+            return False
+        self._cut_angles.add(key)
+        c, sn = math.cos(angle), math.sin(angle)
+        for s, length in enumerate(self.lengths, start=1):
+            self.model.add(ge(length, (self.x[s] - self.x[s - 1]) * c + (self.y[s] - self.y[s - 1]) * sn))
+        return True
+
     def moving_steps(self) -> LinExpr:
         """Number of GoTo steps: the waypoints of the plan."""
         return LinExpr.build((self.step[s][GOTO], 1.0) for s in range(1, self.K + 1))
+
+    def steps_of(self, values: dict[Var, float]) -> list[tuple[float, float]]:
+        """The displacement (Δx, Δy) of every step of a solution."""
+        return [(values[self.x[s]] - values[self.x[s - 1]], values[self.y[s]] - values[self.y[s - 1]]) for s in range(1, self.K + 1)]
 
     def trace(self, values: dict[Var, float]) -> list[Waypoint]:
         """Read the plan's waypoints back from a solution."""

@@ -1,0 +1,338 @@
+"""Benchmarks: every (instance, solver, formulation) planned in its own child process, then one report.
+
+A child per run means a solver that hangs or crashes costs one row, not the harness; the parent
+enforces a wall-clock timeout a little above the planner's own time limit. Runs are sequential,
+because solves running side by side on a small machine would distort each other's timings.
+
+``python -m itmp_cli.bench --one FAMILY SIZE SOLVER FORMULATION TIME_LIMIT`` is the child: it plans
+the instance and prints one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib.util
+import io
+import json
+import math
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError, NoPlanError, SolverError, VerificationError
+from .spec.format import format_number
+
+MAX_HORIZON = 60
+"""Enough steps for the largest preset instances (pickdrop 5 needs about 30); the time limit stops the rest."""
+TIMEOUT_FACTOR = 1.25
+TIMEOUT_SLACK_S = 20.0
+"""The parent's wall-clock timeout is ``limit · factor + slack``: room for start-up, model building and the check."""
+
+COLUMNS = (
+    "family", "size", "instance", "solver", "formulation", "status", "objective", "bound", "matches_bound",
+    "optimality", "horizon", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "ratio", "message",
+)
+"""The report's columns, in order (docs/benchmarks.md describes each)."""
+SETTLED = ("optimal", "no-plan")
+"""Statuses of runs that ended with a proven answer; the others hit a limit or failed."""
+
+
+@dataclass(frozen=True)
+class Preset:
+    sizes: dict[str, tuple[int, ...]]
+    solvers: tuple[str, ...]
+    time_limit: float
+
+
+PRESETS: dict[str, Preset] = {
+    "quick": Preset(
+        {"seed": (1,), "passages": (1, 2, 4), "maze": (3, 4), "clutter": (10, 40), "pickdrop": (1, 2)},
+        ("cbc", "highs", "z3"),
+        20.0,
+    ),
+    "full": Preset(
+        {
+            "seed": (1,),
+            "passages": tuple(range(1, 13)),
+            "maze": (3, 4, 5, 6),
+            "clutter": (10, 20, 40, 80, 160),
+            "pickdrop": (1, 2, 3, 4, 5),
+        },
+        ("cbc", "highs", "z3"),
+        120.0,
+    ),
+}
+
+
+@dataclass
+class Config:
+    """What to run: instances as (family, size), and each of them with every solver and formulation."""
+
+    instances: list[tuple[str, int]]
+    solvers: list[str]
+    formulations: list[str]
+    time_limit: float
+    baseline: str
+    skipped_solvers: list[str] = field(default_factory=list)
+    """Preset solvers not usable here (reported, not run)."""
+
+
+def configure(
+    preset_name: str,
+    families: Sequence[str] | None,
+    sizes: Sequence[int] | None,
+    solvers: Sequence[str] | None,
+    formulations: Sequence[str] | None,
+    time_limit: float | None,
+    baseline: str,
+    warn: Callable[[str], None],
+) -> Config:
+    """Merge explicit choices over a preset; names are checked here, before any run starts."""
+    from .backends import get_backend
+    from .model.encoder import FORMULATIONS
+    from .scenarios import FAMILIES, generate
+
+    preset = PRESETS[preset_name]
+    chosen_families = list(families or preset.sizes)
+    for family in chosen_families:
+        if family not in FAMILIES:
+            raise InputError(f"unknown scenario family '{family}'; choose one of: {', '.join(FAMILIES)}")
+    instances = []
+    for family in chosen_families:
+        family_sizes = (1,) if family == "seed" else tuple(sizes or preset.sizes.get(family, ()))
+        if not family_sizes:
+            raise InputError(f"give --sizes for family '{family}': the {preset_name} preset has none")
+        instances += [(family, size) for size in dict.fromkeys(family_sizes)]
+    for family, size in instances:
+        generate(family, size)  # a size the family cannot make fails now, before any run
+    usable, skipped = [], []
+    for name in dict.fromkeys(solvers or preset.solvers):
+        try:
+            usable.append(get_backend(name).name)
+        except InputError as e:
+            if solvers:
+                raise
+            warn(f"skipping solver {name}: {e}")
+            skipped.append(name)
+    chosen_formulations = list(dict.fromkeys(formulations or ("tight",)))
+    for formulation in chosen_formulations:
+        if formulation not in FORMULATIONS:
+            raise InputError(f"unknown formulation '{formulation}'; choose one of: {', '.join(FORMULATIONS)}")
+    baseline_name = get_backend(baseline).name
+    if baseline_name not in usable:
+        raise InputError(f"the baseline solver '{baseline}' must be one of the solvers run: {', '.join(usable)}")
+    limit = preset.time_limit if time_limit is None else time_limit
+    return Config(instances, usable, chosen_formulations, limit, baseline_name, skipped)
+
+
+# --------------------------------------------------------------------------- one run, in the child
+
+
+def run_one(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
+    """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
+    from .backends import Status
+    from .planner import Planner, Request
+    from .scenarios import generate
+    from .spec import ast, parse_formula
+    from .world import World
+
+    scenario = generate(family, size)
+    mission = ast.Mission(parse_formula(scenario.mission, f"{scenario.name}.ltl"), f"{scenario.name}.ltl")
+    world = World.model_validate(scenario.world)
+    request = Request("manhattan", None, MAX_HORIZON, solver, time_limit, formulation)
+    row: dict[str, Any] = {"status": None, "message": ""}
+    planner: Planner | None = None
+    started = time.perf_counter()
+    try:
+        planner = Planner(mission, world, request)
+        plan = planner.plan()
+        row.update(
+            status=plan.status,
+            objective=plan.objective_value,
+            bound=plan.bound,
+            optimality=plan.optimality,
+            matches_bound=None if plan.bound is None else plan.optimality == "global",
+            horizon=plan.horizon,
+        )
+    except NoPlanError as e:
+        row.update(status="no-plan", message=str(e).splitlines()[0])
+    except SolverError as e:
+        hit_limit = planner is not None and planner.last is not None and planner.last.result.status is Status.NO_SOLUTION
+        row.update(status="limit" if hit_limit else "solver-error", message=str(e))
+    except VerificationError as e:
+        row.update(status="invalid-plan", message=str(e).splitlines()[0])
+    except InputError as e:
+        row.update(status="error", message=str(e))
+    row["total_ms"] = round((time.perf_counter() - started) * 1000, 1)
+    if planner is not None:
+        row.update(build_ms=round(planner.build_ms, 1), solve_ms=round(planner.solve_ms, 1))
+        if planner.last is not None:
+            size_of_model = planner.last.encoding.model.size()
+            row.update(binaries=size_of_model["binaries"], constraints=size_of_model["constraints"])
+    return row
+
+
+def _child_main(argv: Sequence[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m itmp_cli.bench", description="Run one benchmark instance.")
+    parser.add_argument("--one", nargs=5, required=True, metavar=("FAMILY", "SIZE", "SOLVER", "FORMULATION", "TIME_LIMIT"))
+    family, size, solver, formulation, limit = parser.parse_args(argv).one
+    row = run_one(family, int(size), solver, formulation, float(limit))
+    sys.stdout.write(json.dumps(row) + "\n")
+    return 0
+
+
+# --------------------------------------------------------------------------- the harness, in the parent
+
+
+def run_isolated(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
+    """One run in a fresh interpreter, killed if it overruns its wall-clock timeout."""
+    command = [sys.executable, "-m", "itmp_cli.bench", "--one", family, str(size), solver, formulation, repr(time_limit)]
+    timeout = time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S
+    started = time.perf_counter()
+    try:
+        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        return {"status": "timeout", "total_ms": round((time.perf_counter() - started) * 1000, 1),
+                "message": f"killed after {timeout:g} s of wall clock"}
+    lines = done.stdout.strip().splitlines()
+    try:
+        row = json.loads(lines[-1])
+        if not isinstance(row, dict):
+            raise ValueError("not an object")
+        return row
+    except (IndexError, ValueError):
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        return {"status": "crash", "message": f"exit {done.returncode}: {tail}"}
+
+
+def write_scenarios(config: Config, directory: Path) -> list[Path]:
+    """Spec and world files of every chosen instance, so that each can be rerun with ``itmp plan``."""
+    from .scenarios import generate, write
+
+    return [path for family, size in config.instances for path in write(generate(family, size), directory)]
+
+
+def run_bench(config: Config, progress: Callable[[str], None]) -> list[dict[str, Any]]:
+    """Every instance with every formulation and solver, one after the other; the rows of the report."""
+    from .scenarios import generate
+
+    rows = []
+    total = len(config.instances) * len(config.formulations) * len(config.solvers)
+    for family, size in config.instances:
+        name = generate(family, size).name
+        for formulation in config.formulations:
+            for solver in config.solvers:
+                progress(f"[{len(rows) + 1}/{total}] {name} {solver} {formulation}")
+                measured = run_isolated(family, size, solver, formulation, config.time_limit)
+                row = {column: None for column in COLUMNS}
+                row.update(measured, family=family, size=size, instance=name, solver=solver, formulation=formulation)
+                rows.append(row)
+                progress(f"    {row['status']}, {_ms(row['total_ms'])} ms")
+    add_ratios(rows, config.baseline)
+    return rows
+
+
+def add_ratios(rows: list[dict[str, Any]], baseline: str) -> None:
+    """Each run's total time over the baseline solver's on the same instance and formulation."""
+    reference = {(r["instance"], r["formulation"]): r["total_ms"] for r in rows if r["solver"] == baseline}
+    for row in rows:
+        base = reference.get((row["instance"], row["formulation"]))
+        row["ratio"] = round(row["total_ms"] / base, 3) if row["total_ms"] is not None and base else None
+
+
+# --------------------------------------------------------------------------- reports
+
+
+def render_table(rows: list[dict[str, Any]], config: Config) -> str:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"itmp bench: time limit {config.time_limit:g} s, ratio against {config.baseline}", title_justify="left")
+    headings = ("family", "size", "solver", "formulation", "status", "objective", "binaries", "constraints",
+                "build ms", "solve ms", "total ms", "ratio")
+    for heading in headings:
+        table.add_column(heading, justify="left" if heading in ("family", "solver", "formulation", "status") else "right")
+    for r in rows:
+        table.add_row(
+            r["family"], str(r["size"]), r["solver"], r["formulation"], r["status"], _number(r["objective"]),
+            _number(r["binaries"]), _number(r["constraints"]), _ms(r["build_ms"]), _ms(r["solve_ms"]),
+            _ms(r["total_ms"]), "" if r["ratio"] is None else f"{r['ratio']:.2f}",
+        )
+    out = io.StringIO()
+    Console(file=out, width=200, color_system=None, highlight=False, emoji=False).print(table)
+    return out.getvalue()
+
+
+def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:
+    """The report file's text: CSV or JSON, chosen by the suffix."""
+    suffix = path.suffix.lower()
+    if suffix == ".json":
+        settings = {"time_limit_s": config.time_limit, "baseline": config.baseline, "max_horizon": MAX_HORIZON,
+                    "timeout_s": config.time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S}
+        return json.dumps({"settings": settings, "runs": rows}, indent=2) + "\n"
+    if suffix == ".csv":
+        out = io.StringIO()
+        writer = csv.DictWriter(out, fieldnames=COLUMNS, lineterminator="\n", extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows({k: "" if v is None else v for k, v in r.items()} for r in rows)
+        return out.getvalue()
+    raise InputError(f"-o needs a .csv or .json file name, got '{path}'")
+
+
+def require_matplotlib() -> None:
+    """Fail before an hour of runs, not after, when --plot cannot be honoured."""
+    if importlib.util.find_spec("matplotlib") is None:
+        raise InputError("--plot needs matplotlib; install it with: pip install 'itmp[plot]'")
+
+
+def plot(rows: list[dict[str, Any]], path: Path) -> None:
+    """Total time against size, one line per solver (and formulation), one subplot per family, log y."""
+    from .io_util import write_atomic_with
+
+    require_matplotlib()
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    families = list(dict.fromkeys(r["family"] for r in rows))
+    several_formulations = len({r["formulation"] for r in rows}) > 1
+    columns = min(len(families), 3)
+    lines = math.ceil(len(families) / columns)
+    figure = Figure(figsize=(4.5 * columns, 3.6 * lines))  # no pyplot: no global backend, nothing to close
+    axes = figure.subplots(lines, columns, squeeze=False)
+    for ax, family in zip(axes.flat, families):
+        mine = [r for r in rows if r["family"] == family and r["total_ms"]]
+        for key in dict.fromkeys((r["solver"], r["formulation"]) for r in mine):
+            series = sorted((r["size"], r["total_ms"], r["status"] in SETTLED) for r in mine if (r["solver"], r["formulation"]) == key)
+            label = f"{key[0]} ({key[1]})" if several_formulations else key[0]
+            (line,) = ax.plot([s for s, _, _ in series], [t for _, t, _ in series], marker="o", label=label)
+            unfinished = [(s, t) for s, t, ok in series if not ok]
+            if unfinished:
+                ax.plot(*zip(*unfinished), linestyle="none", marker="x", markersize=10, color=line.get_color())
+        ax.set_yscale("log")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_title(family)
+        ax.set_xlabel("size")
+        ax.set_ylabel("total ms")
+        ax.legend(fontsize="small")
+    for ax in list(axes.flat)[len(families):]:
+        ax.set_visible(False)
+    figure.suptitle("itmp bench: total time per run (× = not proven: limit, timeout or failure)")
+    figure.tight_layout()
+    write_atomic_with(path, lambda tmp: figure.savefig(tmp, format="png", dpi=100))
+
+
+def _ms(value: float | None) -> str:
+    return "" if value is None else f"{value:.0f}"
+
+
+def _number(value: float | None) -> str:
+    return "" if value is None else format_number(round(value, 3))
+
+
+if __name__ == "__main__":
+    sys.exit(_child_main(sys.argv[1:]))
