@@ -11,16 +11,19 @@ the instance and prints one JSON line.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import importlib.util
 import io
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -78,8 +81,6 @@ class Config:
     formulations: list[str]
     time_limit: float
     baseline: str
-    skipped_solvers: list[str] = field(default_factory=list)
-    """Preset solvers not usable here (reported, not run)."""
 
 
 def configure(
@@ -110,7 +111,7 @@ def configure(
         instances += [(family, size) for size in dict.fromkeys(family_sizes)]
     for family, size in instances:
         generate(family, size)  # a size the family cannot make fails now, before any run
-    usable, skipped = [], []
+    usable = []
     for name in dict.fromkeys(solvers or preset.solvers):
         try:
             usable.append(get_backend(name).name)
@@ -118,7 +119,6 @@ def configure(
             if solvers:
                 raise
             warn(f"skipping solver {name}: {e}")
-            skipped.append(name)
     chosen_formulations = list(dict.fromkeys(formulations or ("tight",)))
     for formulation in chosen_formulations:
         if formulation not in FORMULATIONS:
@@ -127,7 +127,7 @@ def configure(
     if baseline_name not in usable:
         raise InputError(f"the baseline solver '{baseline}' must be one of the solvers run: {', '.join(usable)}")
     limit = preset.time_limit if time_limit is None else time_limit
-    return Config(instances, usable, chosen_formulations, limit, baseline_name, skipped)
+    return Config(instances, usable, chosen_formulations, limit, baseline_name)
 
 
 # --------------------------------------------------------------------------- one run, in the child
@@ -190,24 +190,37 @@ def _child_main(argv: Sequence[str]) -> int:
 
 
 def run_isolated(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
-    """One run in a fresh interpreter, killed if it overruns its wall-clock timeout."""
+    """One run in a fresh interpreter, killed with everything it started if it overruns its wall-clock timeout."""
     command = [sys.executable, "-m", "itmp_cli.bench", "--one", family, str(size), solver, formulation, repr(time_limit)]
     timeout = time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S
     started = time.perf_counter()
-    try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL)
-    except subprocess.TimeoutExpired:
-        return {"status": "timeout", "total_ms": round((time.perf_counter() - started) * 1000, 1),
-                "message": f"killed after {timeout:g} s of wall clock"}
-    lines = done.stdout.strip().splitlines()
+    # A session of its own: CBC runs as a grandchild, and a timeout must not leave it running beside the next run.
+    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                          text=True, start_new_session=True) as child:
+        try:
+            stdout, stderr = child.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            _kill_group(child)
+            return {"status": "timeout", "total_ms": round((time.perf_counter() - started) * 1000, 1),
+                    "message": f"killed after {timeout:g} s of wall clock"}
+        except BaseException:  # Ctrl-C reaches only our process group: take the run down with us
+            _kill_group(child)
+            raise
+    lines = stdout.strip().splitlines()
     try:
         row = json.loads(lines[-1])
         if not isinstance(row, dict):
             raise ValueError("not an object")
         return row
     except (IndexError, ValueError):
-        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-        return {"status": "crash", "message": f"exit {done.returncode}: {tail}"}
+        tail = (stderr.strip().splitlines() or ["no output"])[-1]
+        return {"status": "crash", "message": f"exit {child.returncode}: {tail}"}
+
+
+def _kill_group(child: subprocess.Popen[str]) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(child.pid, signal.SIGKILL)
+    child.communicate()
 
 
 def write_scenarios(config: Config, directory: Path) -> list[Path]:

@@ -23,6 +23,7 @@ from .errors import InputError, ItmpError, VerificationError
 from .io_util import write_atomic, write_atomic_with
 from .planner import Planner, Request
 from .render import FORMATS
+from .render.plot import check_plot_path, render_plot
 from .spec import ast, format_formula, load_formula
 from .verify import verify_plan
 from .world import World, load_world
@@ -112,6 +113,9 @@ def plan(
     format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Optional[Path] = typer.Option(None, help="Write the final model as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
+    plot: Optional[Path] = typer.Option(
+        None, "--plot", metavar="FILE.png|FILE.svg", help="Also draw the plan as a PNG or SVG picture (needs itmp[plot])."
+    ),
     no_timing: bool = typer.Option(False, "--no-timing", help="Leave out build and solve times."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
@@ -121,6 +125,8 @@ def plan(
         suffixes = backend.export_suffixes
         if export_model is not None and export_model.suffix.lower() not in suffixes:
             raise InputError(f"--export-model with {backend.name} needs a {' or '.join(suffixes)} file name, got '{export_model}'")
+        if plot is not None:
+            check_plot_path(plot)
         mission, w = _load(spec, world, quiet)
         request = Request(objective, horizon, max_horizon, backend.name, time_limit, gap=gap)
         show = not quiet and sys.stderr.isatty()
@@ -131,8 +137,10 @@ def plan(
         if export_model is not None and planner.last is not None:
             model = planner.last.encoding.model
             write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
-        text = FORMATS[format.value](result.to_json(timing=not no_timing))
-        _emit(text, output)
+        data = result.to_json(timing=not no_timing)
+        _emit(FORMATS[format.value](data), output)
+        if plot is not None:
+            render_plot(data, w, plot, title_extra=spec.name)
 
 
 @app.command()
