@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pulp
 import pytest
 import z3
 from hypothesis import given, settings
@@ -16,6 +17,7 @@ from itmp_cli.backends.milp import MilpBackend
 from itmp_cli.backends.smt import SmtBackend, status_for
 from itmp_cli.errors import InputError, NoPlanError, SolverError
 from itmp_cli.model.core import Literal, Model, eq, ge, le
+from itmp_cli.model.encoder import Encoding
 from itmp_cli.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 
@@ -89,11 +91,8 @@ def test_z3_answers_map_to_statuses(answer, optimise: bool, has_model: bool, sta
     assert status_for(answer, optimise, has_model) is status
 
 
-def test_z3_time_limits_never_claim_an_unproven_optimum() -> None:
-    from itmp_cli.model.encoder import Encoding
-    from itmp_cli.world import load_world
-
-    encoding = Encoding(parse_formula(SEED_SPEC.read_text()), load_world(SEED_WORLD), 8, [1])
+def test_z3_time_limits_never_claim_an_unproven_optimum(seed_world) -> None:
+    encoding = Encoding(parse_formula(SEED_SPEC.read_text()), seed_world, 8, [1])
     encoding.model.minimise(encoding.motion)
     seen = set()
     for limit in (0.001, 0.005, 0.01, 0.02, None):
@@ -194,8 +193,6 @@ def test_unknown_solver_names_the_available_ones() -> None:
 
 
 def test_other_pulp_solvers_by_class_name_or_alias(monkeypatch: pytest.MonkeyPatch) -> None:
-    import pulp
-
     monkeypatch.setattr(pulp, "listSolvers", lambda onlyAvailable=False: ["PULP_CBC_CMD", "HiGHS", "GLPK_CMD"])
     assert get_backend("glpk").name == get_backend("glpk_cmd").name == "GLPK_CMD"
     assert [name for name, _ in available_solvers()] == ["cbc", "GLPK_CMD", "highs", "z3"]
@@ -209,6 +206,13 @@ def test_a_pulp_solver_by_class_name_solves() -> None:
     m.minimise(x + b * 3)
     result = MilpBackend("PULP_CBC_CMD").solve(m, time_limit=None, optimise=True)
     assert result.status is Status.OPTIMAL and result.objective == pytest.approx(3.0)
+
+
+@pytest.mark.skipif("GLPK_CMD" not in pulp.listSolvers(onlyAvailable=True), reason="glpsol is not installed")
+def test_glpk_when_installed_plans_the_seed_mission(seed_world) -> None:
+    plan = plan_for(SEED_SPEC.read_text(), seed_world, solver="glpk")
+    assert plan["status"] == "optimal" and plan["objective"]["value"] == 42500.0 and plan["verified"] is True
+    assert plan["solver"]["name"] == "GLPK_CMD"
 
 
 # ---------------------------------------------------------------- the command line

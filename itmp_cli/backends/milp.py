@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 import time
@@ -102,7 +103,9 @@ class MilpBackend:
                 return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
             if self.name == "highs":
                 return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
-            return pulp.getSolver(self.name, msg=False, timeLimit=time_limit, mip=mip)
+            # whole seconds: some of PuLP's command-line solvers (glpsol) reject a fraction
+            seconds = None if time_limit is None else math.ceil(time_limit)
+            return pulp.getSolver(self.name, msg=False, timeLimit=seconds, mip=mip)
 
     def _run(self, prob: pulp.LpProblem, solver) -> None:
         with warnings.catch_warnings():
