@@ -29,7 +29,8 @@ class Stage:
         return [p for _, p in self.poses]
 
 
-def _task_poses(task: ast.Task, world: World, first: bool) -> tuple[tuple[float | None, Pt], ...] | None:
+def _task_poses(task: ast.Task, world: World, earlier: list[Stage], later_pickups: bool
+                ) -> tuple[tuple[float | None, Pt], ...] | None:
     """Where the robot is when ``task`` completes, or None when that is not fixed in advance."""
     match task:
         case ast.GoTo(target):
@@ -38,23 +39,29 @@ def _task_poses(task: ast.Task, world: World, first: bool) -> tuple[tuple[float 
             return ((None, world.robot.home_point),)
         case ast.DropOff(obj, target) if target is not None:
             return tuple(world.poses_in_front(obj, world.point(ast.place(target))))
-        case ast.PickUp(obj) if first:
-            # Only the first task: a later pick-up may find the object moved by an earlier, unasked one.
-            return tuple(world.poses_in_front(obj, world.object(obj).position))
+        case ast.PickUp(obj) if not earlier or later_pickups:
+            # A later pick-up may find the object moved by an earlier, unasked one: not for bounds.
+            dropped = [s.task.target for s in earlier if isinstance(s.task, ast.DropOff) and s.task.obj == obj]
+            where = world.point(ast.place(dropped[-1])) if dropped else world.object(obj).position
+            return tuple(world.poses_in_front(obj, where))
     return None
 
 
-def chain_stages(f: ast.Formula, world: World) -> list[Stage]:
-    """The longest prefix of a task chain the formula forces, in order."""
+def chain_stages(f: ast.Formula, world: World, later_pickups: bool = False) -> list[Stage]:
+    """The longest prefix of a task chain the formula forces, in order.
+
+    With ``later_pickups``, a pick-up after the first task is placed where the chain last left the
+    object: right for a first plan, which the checker then judges, but not a bound.
+    """
     match f:
         case ast.And(a, b):
-            return max(chain_stages(a, world), chain_stages(b, world), key=len)
+            return max(chain_stages(a, world, later_pickups), chain_stages(b, world, later_pickups), key=len)
         case ast.Eventually(arg, None):
-            return _chain(arg, world, bare_task=True)
-    return _chain(f, world, bare_task=False)  # a bare task at the top level can never hold
+            return _chain(arg, world, True, later_pickups)
+    return _chain(f, world, False, later_pickups)  # a bare task at the top level can never hold
 
 
-def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[Stage]:
+def _chain(node: ast.Formula, world: World, bare_task: bool, later_pickups: bool) -> list[Stage]:
     stages: list[Stage] = []
     while True:
         if isinstance(node, ast.Until) and isinstance(node.left, ast.Task):
@@ -63,7 +70,7 @@ def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[Stage]:
             task, rest = node, None
         else:
             return stages
-        poses = _task_poses(task, world, first=not stages)
+        poses = _task_poses(task, world, stages, later_pickups)
         if poses is None:
             return stages
         stages.append(Stage(task, poses))
@@ -74,7 +81,10 @@ def _chain(node: ast.Formula, world: World, bare_task: bool) -> list[Stage]:
 
 def manhattan_lower_bound(mission: ast.Mission, world: World) -> float | None:
     """The exact cost of the forced chain of poses, or None when the mission forces none."""
-    stages = chain_stages(mission.formula, world)
+    return stages_cost(chain_stages(mission.formula, world), world)
+
+
+def stages_cost(stages: list[Stage], world: World) -> float | None:
     if not stages:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .bounds import chain_stages
+from .bounds import Stage, chain_stages
 from .geometry import Pt, chain_path
 from .plan import Waypoint
 from .spec import ast
@@ -64,9 +64,10 @@ class _Trace:
         self.points.append(Waypoint(len(self.points), primitive, pose[0], pose[1], heading, carrying, objects, obj, target))
 
 
-def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], float] | None:
-    """A globally optimal plan and its Manhattan length, when the mission's forced chain alone satisfies it."""
-    stages = chain_stages(mission.formula, world)
+def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], float, list[Stage]] | None:
+    """A plan along the exact shortest legs of the mission's forced chain, its Manhattan length and the
+    chain's stages, when the checker accepts it for the whole mission."""
+    stages = chain_stages(mission.formula, world, later_pickups=True)
     if not stages:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]
@@ -101,4 +102,4 @@ def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], 
     }
     if verify_plan(mission.formula, world, plan):
         return None
-    return trace.points, chain.cost
+    return trace.points, chain.cost, stages

@@ -207,6 +207,11 @@ def _visibility_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Seque
     return graph
 
 
+def segment_enters(p: Pt, q: Pt, obstacle: Rect) -> bool:
+    """Whether segment pq enters the open interior of ``obstacle`` (touching its boundary does not)."""
+    return not _segment_is_free(p, q, [(obstacle.x.lo, obstacle.x.hi, obstacle.y.lo, obstacle.y.hi)])
+
+
 def _segment_is_free(p: Pt, q: Pt, boxes: Sequence[Box]) -> bool:
     """Whether segment pq avoids every open box, by Liang–Barsky clipping against the open box.
 

@@ -10,7 +10,7 @@ from typing import Callable
 from .backends import Result, Status, get_backend
 from .diagnose import infeasibility_reasons
 from .errors import InputError, NoPlanError, SolverError, VerificationError
-from .bounds import manhattan_lower_bound
+from .bounds import chain_stages, stages_cost
 from .model.core import ge, le
 from .model.encoder import FORMULATIONS, Encoding
 from .firstplan import geometric_plan
@@ -87,12 +87,16 @@ class Planner:
         self.last: Attempt | None = None
         self.bound: float | None = None
         self.first: list[Waypoint] | None = None
-        if self.kinds != ("feasible",):
+        if self.kinds != ("feasible",) and request.formulation != "slides":  # the slides had no geometry
             started = time.perf_counter()
             found = geometric_plan(mission, world)
             self.first = None if found is None else found[0]
             if self.kinds[0] == "manhattan":
-                self.bound = manhattan_lower_bound(mission, world)
+                forced = chain_stages(mission.formula, world)
+                # The first plan follows the cheapest visit of its chain; when that is the forced chain,
+                # its length is the bound and the chain need not be solved twice.
+                same = found is not None and found[2] == forced
+                self.bound = found[1] if same else stages_cost(forced, world)
             self.build_ms += (time.perf_counter() - started) * 1000
 
     def _remaining(self) -> float | None:
@@ -149,7 +153,8 @@ class Planner:
         if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
             encoding.model.add(ge(encoding.motion, self.bound))
         if self.first is not None and len(self.first) <= horizon + 1:
-            encoding.model.start = encoding.start_from(_padded(self.first, horizon))
+            encoding.start_plan = _padded(self.first, horizon)
+            encoding.model.start = encoding.start_from(encoding.start_plan)
 
     def _euclidean(self, encoding: Encoding) -> tuple[Result, dict[str, float]]:
         """Minimise the polygonal lower approximation, cutting along the plan's own directions, until the
@@ -175,11 +180,25 @@ class Planner:
         return result, {"length": length, "bound": bound, "gap": gap, "rounds": float(rounds)}
 
     def _solve(self, encoding: Encoding, optimise: bool) -> Result:
-        result = self.backend.solve(encoding.model, time_limit=self._remaining(), optimise=optimise)
-        self.solve_ms += result.solve_ms
-        if result.status is Status.ERROR:
-            raise SolverError(f"{self.backend.name} failed: {result.message or 'no details'}")
-        return result
+        """Solve; while the plan runs into obstacles not yet in the model, add them and solve again.
+
+        Leaving out rows only relaxes the model, so a plan that collides with nothing is optimal for
+        the full model too, and an infeasible relaxation proves the full model infeasible.
+        """
+        solve_ms = 0.0
+        while True:
+            result = self.backend.solve(encoding.model, time_limit=self._remaining(), optimise=optimise)
+            self.solve_ms += result.solve_ms
+            solve_ms += result.solve_ms
+            if result.status is Status.ERROR:
+                raise SolverError(f"{self.backend.name} failed: {result.message or 'no details'}")
+            hits = encoding.collisions(result.values) if result.status.has_plan else []
+            if not hits:
+                return replace(result, solve_ms=solve_ms)
+            self.progress(f"horizon {encoding.K}: adding {len(hits)} obstacle(s)")
+            for name in hits:
+                encoding.add_obstacle(name)
+            encoding.model.start = None if encoding.start_plan is None else encoding.start_from(encoding.start_plan)
 
     def search(self) -> Attempt:
         """The fixed horizon, or the smallest feasible one raised while the optimum improves."""

@@ -58,11 +58,16 @@ def test_threading_between_two_walls_matches_the_visibility_graph() -> None:
 def test_side_rule_needs_a_breakpoint_where_the_straight_segment_is_free() -> None:
     # The diagonal (0,0)-(100,100) misses the inflated box [59,101]x[-1,41], but its bounding box does not.
     w = world([(60, 100, 0, 40)])
+    mission = ast.Mission(parse_formula("F GoTo(goal)"))
+    eager = Request(objective="euclidean", horizon=1, solver="highs", formulation="eager")
     with pytest.raises(NoPlanError):
-        euclidean_plan(w, horizon=1)
-    plan = euclidean_plan(w, horizon=2)
+        Planner(mission, w, eager).plan()
     assert oracle(w) == pytest.approx(math.hypot(100, 100))
+    plan = euclidean_plan(w, horizon=2)
     assert oracle(w) - ROUNDING <= plan["objective"]["value"] <= oracle(w) * (1 + GAP) + ROUNDING
+    # Lazily, the box enters the model only when a step runs into it; the straight step never does.
+    lazy = euclidean_plan(w, horizon=1)
+    assert lazy["objective"]["value"] == pytest.approx(math.hypot(100, 100), abs=ROUNDING)
 
 
 def test_automatic_horizon_and_a_lexicographic_sequence() -> None:

@@ -92,7 +92,7 @@ def test_z3_answers_map_to_statuses(answer, optimise: bool, has_model: bool, sta
 
 
 def test_z3_time_limits_never_claim_an_unproven_optimum(seed_world) -> None:
-    encoding = Encoding(parse_formula(SEED_SPEC.read_text()), seed_world, 8, [1])
+    encoding = Encoding(parse_formula(SEED_SPEC.read_text()), seed_world, 8, [1], formulation="eager")
     encoding.model.minimise(encoding.motion)
     seen = set()
     for limit in (0.001, 0.005, 0.01, 0.02, None):

@@ -100,7 +100,9 @@ class MilpBackend:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if self.name == "cbc":
-                return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
+                # From a start, CBC's preprocessing costs more than the search it shortens (docs/encoding.md).
+                options = ["preprocess off"] if warm else []
+                return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm, options=options)
             if self.name == "highs":
                 return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
             # whole seconds: some of PuLP's command-line solvers (glpsol) reject a fraction

@@ -13,6 +13,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from ..geometry import segment_enters
 from ..plan import Waypoint
 from ..spec import ast
 from ..world import World, normalise_heading, pose_offset
@@ -100,9 +101,10 @@ def _decide(value: float, op: str) -> bool:
     }[op]
 
 
-FORMULATIONS = ("tight", "slides")
-"""``tight``: the default (docs/encoding.md). ``slides``: the source slides' formulation, one global
-big-M for every implication, kept selectable so that the benchmarks show what each improvement buys."""
+FORMULATIONS = ("tight", "eager", "slides")
+"""``tight`` (default): obstacles added lazily, only those a plan runs into (docs/encoding.md).
+``eager``: every obstacle-step pair up front. ``slides``: eager, with the source slides' one global
+big-M for every implication; kept selectable so the benchmarks show what each improvement buys."""
 SLIDES_BIG_M = 1e6
 
 
@@ -125,7 +127,15 @@ class Encoding:
         self._sides: list[list[tuple[Var, list[Constraint]]]] = []
         self._absolute: list[tuple[Var, LinExpr]] = []
         self._derived: list[tuple[Var, Callable[[dict[Var, float]], bool]]] = []
+        self.obstacles = dict(world.inflated_obstacles())
+        self.active: set[str] = set()
+        """Obstacles whose side-rule rows are in the model; lazily grown in the tight formulation."""
+        self.start_plan: list[Waypoint] | None = None
+        """A plan of this horizon to start the solver from (kept to rebuild the start as rows are added)."""
         self._dynamics()
+        if formulation != "tight":
+            for name in self.obstacles:
+                self.add_obstacle(name)
         self.motion = self._manhattan()
         core = desugar(formula, world)
         limit = sys.getrecursionlimit()
@@ -199,31 +209,41 @@ class Encoding:
         for k in range(K + 1):
             if self.objects:
                 m.add(le(LinExpr.build((self.carry[j][k], 1.0) for j in self.objects), 1))
-        self._obstacles()
 
-    def _obstacles(self) -> None:
-        """Side rule: both ends of every step on one side of every inflated obstacle."""
-        m, ws = self.model, self.world.workspace
-        for name, r in self.world.inflated_obstacles():
-            if r.x.hi <= ws.x.lo or r.x.lo >= ws.x.hi or r.y.hi <= ws.y.lo or r.y.lo >= ws.y.hi:
-                continue  # entirely outside the workspace: no pose can reach its interior
-            for s in range(1, self.K + 1):
-                sides = []
-                for side, (coords, bound, below) in {
-                    "left": (self.x, r.x.lo, True),
-                    "right": (self.x, r.x.hi, False),
-                    "below": (self.y, r.y.lo, True),
-                    "above": (self.y, r.y.hi, False),
-                }.items():
-                    ends = [le(coords[s - 1], bound), le(coords[s], bound)] if below else [ge(coords[s - 1], bound), ge(coords[s], bound)]
-                    if any(c.never_true() for c in ends):
-                        continue
-                    b = m.binary(f"side_{name}_{side}_{s}")
-                    for c in ends:
-                        m.implies(Literal(b), c)
-                    sides.append((b, ends))
-                m.clause(Literal(b) for b, _ in sides)
-                self._sides.append(sides)
+    def add_obstacle(self, name: str) -> None:
+        """Side rule for one obstacle: both ends of every step on one side of it, inflated."""
+        m, ws, r = self.model, self.world.workspace, self.obstacles[name]
+        if name in self.active:
+            return
+        self.active.add(name)
+        if r.x.hi <= ws.x.lo or r.x.lo >= ws.x.hi or r.y.hi <= ws.y.lo or r.y.lo >= ws.y.hi:
+            return  # entirely outside the workspace: no pose can reach its interior
+        for s in range(1, self.K + 1):
+            sides = []
+            for side, (coords, bound, below) in {
+                "left": (self.x, r.x.lo, True),
+                "right": (self.x, r.x.hi, False),
+                "below": (self.y, r.y.lo, True),
+                "above": (self.y, r.y.hi, False),
+            }.items():
+                ends = [le(coords[s - 1], bound), le(coords[s], bound)] if below else [ge(coords[s - 1], bound), ge(coords[s], bound)]
+                if any(c.never_true() for c in ends):
+                    continue
+                b = m.binary(f"side_{name}_{side}_{s}")
+                for c in ends:
+                    m.implies(Literal(b), c)
+                sides.append((b, ends))
+            m.clause(Literal(b) for b, _ in sides)
+            self._sides.append(sides)
+
+    def collisions(self, values: dict[Var, float]) -> list[str]:
+        """Obstacles not yet in the model that some step of the solution runs into, sorted."""
+        hits = set()
+        for s in range(1, self.K + 1):
+            a = (values[self.x[s - 1]], values[self.y[s - 1]])
+            b = (values[self.x[s]], values[self.y[s]])
+            hits.update(name for name, r in self.obstacles.items() if name not in self.active and segment_enters(a, b, r))
+        return sorted(hits)
 
     def _manhattan(self) -> LinExpr:
         """Σ |Δx| + |Δy| through one auxiliary per axis and step."""
