@@ -13,7 +13,7 @@ from typing import Iterator
 
 import pulp
 
-from ..model.core import Constraint, Literal, Model, Sense, Var, VarKind
+from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
 from .base import Result, Status
 
 
@@ -31,13 +31,16 @@ def _stdout_silenced() -> Iterator[None]:
             os.close(saved)
 
 
-def _literal(lit: Literal, pv: dict[Var, pulp.LpVariable]) -> pulp.LpAffineExpression:
-    v = pv[lit.var]
-    return v if lit.positive else 1 - v
+_SENSE = {Sense.LE: pulp.LpConstraintLE, Sense.GE: pulp.LpConstraintGE, Sense.EQ: pulp.LpConstraintEQ}
 
 
-def _affine(expr, pv: dict[Var, pulp.LpVariable]) -> pulp.LpAffineExpression:
-    return pulp.lpSum(c * pv[v] for v, c in expr.terms) + expr.const
+def _row(terms: dict[pulp.LpVariable, float], const: float, sense: int) -> pulp.LpConstraint:
+    """``Σ coef·column + const (sense) 0``, built directly: PuLP's operator overloading is slow."""
+    return pulp.LpConstraint(pulp.LpAffineExpression([(v, c) for v, c in terms.items() if c != 0], constant=const), sense)
+
+
+def _terms(expr: LinExpr, pv: dict[Var, pulp.LpVariable]) -> dict[pulp.LpVariable, float]:
+    return {pv[v]: c for v, c in expr.terms}
 
 
 class Lowering:
@@ -49,30 +52,26 @@ class Lowering:
         for v in model.variables:
             cat = pulp.LpBinary if v.kind is VarKind.BINARY else pulp.LpContinuous
             pv[v] = prob.add_variable(v.name, v.lo, v.hi, cat=cat)
-        rows = 0
-
-        def add(row, name_hint: str) -> None:
-            nonlocal rows
-            rows += 1
-            prob.addConstraint(row, name=f"{name_hint}_{rows}")
-
+        rows: list[pulp.LpConstraint] = []
         for c in model.constraints:
-            add(self._row(_affine(c.expr, pv), c.sense), "lin")
+            rows.append(_row(_terms(c.expr, pv), c.expr.const, _SENSE[c.sense]))
         for imp in model.implications:
-            for row in self._big_m(imp.literal, imp.constraint, pv, model.global_big_m):
-                add(row, "imp")
+            rows.extend(self._big_m(imp.literal, imp.constraint, pv, model.global_big_m))
         for clause in model.clauses:
-            if clause.literals:
-                add(pulp.lpSum(_literal(lit, pv) for lit in clause.literals) >= 1, "or")
-            else:  # the empty clause: an unsatisfiable row over a fixed column
-                zero = prob.add_variable("empty_clause", 0, 0)
-                add(zero >= 1, "false")
-        prob.setObjective(_affine(model.objective, pv))
+            if not clause.literals:  # the empty clause: an unsatisfiable row over a fixed column
+                rows.append(_row({prob.add_variable("empty_clause", 0, 0): 1.0}, -1.0, pulp.LpConstraintGE))
+                continue
+            # Σ positive + Σ (1 - negative) >= 1
+            terms: dict[pulp.LpVariable, float] = {}
+            const = -1.0
+            for lit in clause.literals:
+                terms[pv[lit.var]] = terms.get(pv[lit.var], 0.0) + (1.0 if lit.positive else -1.0)
+                const += 0.0 if lit.positive else 1.0
+            rows.append(_row(terms, const, pulp.LpConstraintGE))
+        for i, row in enumerate(rows):
+            prob.addConstraint(row, name=f"r{i}")
+        prob.setObjective(pulp.LpAffineExpression(list(_terms(model.objective, pv).items()), constant=model.objective.const))
         self.problem, self.columns = prob, pv
-
-    @staticmethod
-    def _row(expr: pulp.LpAffineExpression, sense: Sense):
-        return {Sense.LE: expr <= 0, Sense.GE: expr >= 0, Sense.EQ: expr == 0}[sense]
 
     @staticmethod
     def _big_m(lit: Literal, con: Constraint, pv: dict[Var, pulp.LpVariable], global_m: float | None):
@@ -80,12 +79,16 @@ class Lowering:
         lo, hi = con.expr.bounds()
         if global_m is not None:
             lo, hi = min(lo, -global_m), max(hi, global_m)
-        expr = _affine(con.expr, pv)
-        off = 1 - _literal(lit, pv)
-        if con.sense in (Sense.LE, Sense.EQ) and hi > 0:
-            yield expr <= hi * off
-        if con.sense in (Sense.GE, Sense.EQ) and lo < 0:
-            yield expr >= lo * off
+        column = pv[lit.var]
+        for applies, m, sense in ((Sense.GE is not con.sense and hi > 0, hi, pulp.LpConstraintLE),
+                                  (Sense.LE is not con.sense and lo < 0, lo, pulp.LpConstraintGE)):
+            if not applies:
+                continue
+            # expr - M (1 - l) (sense) 0, with l = column or 1 - column
+            terms = _terms(con.expr, pv)
+            coef = m if lit.positive else -m
+            terms[column] = terms.get(column, 0.0) + coef
+            yield _row(terms, con.expr.const - (m if lit.positive else 0.0), sense)
 
 
 class MilpBackend:
@@ -146,6 +149,8 @@ class MilpBackend:
         """
         pv = lowering.columns
         raw = {v: (pv[v].varValue or 0.0) for v in model.variables}
+        if all(abs(raw[v] - round(raw[v])) <= 1e-9 for v in model.binaries):
+            return raw  # integral already: no row can slip, and re-solving could only move ties
         for v in model.binaries:
             r = float(round(raw[v]))
             pv[v].lowBound = pv[v].upBound = r
