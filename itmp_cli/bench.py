@@ -309,7 +309,6 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
 
     require_matplotlib()
     from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator
 
     families = list(dict.fromkeys(r["family"] for r in rows))
     several_formulations = len({r["formulation"] for r in rows}) > 1
@@ -327,7 +326,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
             if unfinished:
                 ax.plot(*zip(*unfinished), linestyle="none", marker="x", markersize=10, color=line.get_color())
         ax.set_yscale("log")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xticks(sorted({r["size"] for r in mine}))
         ax.set_title(family)
         ax.set_xlabel("size")
         ax.set_ylabel("total ms")

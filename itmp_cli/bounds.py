@@ -29,7 +29,7 @@ class Stage:
         return [p for _, p in self.poses]
 
 
-def _task_poses(task: ast.Task, world: World, earlier: list[Stage], later_pickups: bool
+def _task_poses(task: ast.Task, world: World, earlier: list[Stage], first: bool, later_pickups: bool
                 ) -> tuple[tuple[float | None, Pt], ...] | None:
     """Where the robot is when ``task`` completes, or None when that is not fixed in advance."""
     match task:
@@ -39,7 +39,7 @@ def _task_poses(task: ast.Task, world: World, earlier: list[Stage], later_pickup
             return ((None, world.robot.home_point),)
         case ast.DropOff(obj, target) if target is not None:
             return tuple(world.poses_in_front(obj, world.point(ast.place(target))))
-        case ast.PickUp(obj) if not earlier or later_pickups:
+        case ast.PickUp(obj) if first or later_pickups:
             # A later pick-up may find the object moved by an earlier, unasked one: not for bounds.
             dropped = [s.task.target for s in earlier if isinstance(s.task, ast.DropOff) and s.task.obj == obj]
             where = world.point(ast.place(dropped[-1])) if dropped else world.object(obj).position
@@ -48,7 +48,7 @@ def _task_poses(task: ast.Task, world: World, earlier: list[Stage], later_pickup
 
 
 def chain_stages(f: ast.Formula, world: World, later_pickups: bool = False) -> list[Stage]:
-    """The longest prefix of a task chain the formula forces, in order.
+    """The tasks with known poses of the task chain the formula forces, in order.
 
     With ``later_pickups``, a pick-up after the first task is placed where the chain last left the
     object: right for a first plan, which the checker then judges, but not a bound.
@@ -63,6 +63,7 @@ def chain_stages(f: ast.Formula, world: World, later_pickups: bool = False) -> l
 
 def _chain(node: ast.Formula, world: World, bare_task: bool, later_pickups: bool) -> list[Stage]:
     stages: list[Stage] = []
+    first = True
     while True:
         if isinstance(node, ast.Until) and isinstance(node.left, ast.Task):
             task, rest = node.left, node.right
@@ -70,10 +71,10 @@ def _chain(node: ast.Formula, world: World, bare_task: bool, later_pickups: bool
             task, rest = node, None
         else:
             return stages
-        poses = _task_poses(task, world, stages, later_pickups)
-        if poses is None:
-            return stages
-        stages.append(Stage(task, poses))
+        poses = _task_poses(task, world, stages, first, later_pickups)
+        first = False
+        if poses is not None:  # a task whose pose is not known is skipped: the rest keep their order
+            stages.append(Stage(task, poses))
         if rest is None:
             return stages
         node = rest

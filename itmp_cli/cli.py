@@ -107,7 +107,9 @@ def plan(
     ),
     gap: float = typer.Option(0.001, help="Relative gap at which the Euclidean refinement stops."),
     horizon: Optional[int] = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
-    max_horizon: int = typer.Option(30, min=1, help="Largest K the automatic horizon search tries."),
+    max_horizon: Optional[int] = typer.Option(
+        None, min=1, help="Largest K the automatic horizon search tries [default: 30, or the first plan's horizon if larger]."
+    ),
     solver: str = typer.Option("cbc", callback=_solver_name, help="Solver: cbc, highs, z3, or another one 'itmp solvers' lists."),
     time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
     format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),

@@ -27,6 +27,9 @@ EUCLIDEAN_DIRECTIONS = 8
 EUCLIDEAN_MAX_ROUNDS = 40
 
 
+DEFAULT_MAX_HORIZON = 30
+
+
 def parse_objectives(text: str) -> tuple[str, ...]:
     """``waypoints,manhattan`` → ('waypoints', 'manhattan'); ``waypoints`` alone means fewest, then shortest."""
     kinds = tuple(part.strip() for part in text.split(",") if part.strip())
@@ -46,7 +49,8 @@ def parse_objectives(text: str) -> tuple[str, ...]:
 class Request:
     objective: str = "manhattan"
     horizon: int | None = None
-    max_horizon: int = 30
+    max_horizon: int | None = None
+    """Largest K the search tries; by default DEFAULT_MAX_HORIZON, or the first plan's horizon if larger."""
     solver: str = "cbc"
     time_limit: float | None = None
     formulation: str = "tight"
@@ -76,7 +80,7 @@ class Planner:
             raise InputError("--horizon must be at least 1")
         if request.formulation not in FORMULATIONS:
             raise InputError(f"unknown formulation '{request.formulation}'; choose one of: {', '.join(FORMULATIONS)}")
-        if request.max_horizon < 1:
+        if request.max_horizon is not None and request.max_horizon < 1:
             raise InputError("--max-horizon must be at least 1")
         self.mission, self.world, self.request = mission, world, request
         self.backend = get_backend(request.solver)
@@ -98,6 +102,7 @@ class Planner:
                 same = found is not None and found[2] == forced
                 self.bound = found[1] if same else stages_cost(forced, world)
             self.build_ms += (time.perf_counter() - started) * 1000
+        self.max_horizon = request.max_horizon or max(DEFAULT_MAX_HORIZON, len(self.first or ()) - 1)
 
     def _remaining(self) -> float | None:
         if self.deadline is None:
@@ -208,11 +213,11 @@ class Planner:
             return found
         best: Attempt | None = None
         lowest = 1
-        if self.first is not None and len(self.first) - 1 <= self.request.max_horizon:
+        if self.first is not None and len(self.first) - 1 <= self.max_horizon:
             # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
             # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
             lowest = len(self.first) - 1
-        for horizon in range(lowest, self.request.max_horizon + 1):
+        for horizon in range(lowest, self.max_horizon + 1):
             current = self.attempt(horizon)
             status = current.result.status
             if status is Status.INFEASIBLE:
@@ -229,7 +234,7 @@ class Planner:
             if self.kinds == ("feasible",) or self._meets_bound(current.result):
                 break
         if best is None:
-            self._raise_for(Result(Status.INFEASIBLE), self.request.max_horizon)
+            self._raise_for(Result(Status.INFEASIBLE), self.max_horizon)
         return best
 
     def _meets_bound(self, result: Result) -> bool:
