@@ -144,7 +144,7 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     scenario = generate(family, size)
     mission = ast.Mission(parse_formula(scenario.mission, f"{scenario.name}.ltl"), f"{scenario.name}.ltl")
     world = World.model_validate(scenario.world)
-    request = Request("manhattan", None, MAX_HORIZON, solver, time_limit, formulation)
+    request = Request(objective="manhattan", max_horizon=MAX_HORIZON, solver=solver, time_limit=time_limit, formulation=formulation)
     row: dict[str, Any] = {"status": None, "message": ""}
     planner: Planner | None = None
     started = time.perf_counter()
