@@ -114,7 +114,7 @@ def plan(
     time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
     format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
-    export_model: Optional[Path] = typer.Option(None, help="Write the final model as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
+    export_model: Optional[Path] = typer.Option(None, help="Write the model of the printed plan's horizon as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
     plot: Optional[Path] = typer.Option(
         None, "--plot", metavar="FILE.png|FILE.svg", help="Also draw the plan as a PNG or SVG picture (needs itmp[plot])."
     ),
@@ -136,8 +136,8 @@ def plan(
             progress = (lambda msg: status.update(msg)) if show else None
             planner = Planner(mission, w, request, progress)
             result = planner.plan()
-        if export_model is not None and planner.last is not None:
-            model = planner.last.encoding.model
+        if export_model is not None and planner.chosen is not None:
+            model = planner.chosen.encoding.model
             write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
         data = result.to_json(timing=not no_timing)
         _emit(FORMATS[format.value](data), output)

@@ -12,17 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from .bounds import Stage, chain_stages
-from .geometry import Pt, chain_path
+from .geometry import Pt, chain_path, side_rule_holds
 from .plan import Waypoint
 from .spec import ast
 from .verify import verify_plan
 from .world import Rect, World, normalise_heading, pose_offset
-
-
-def _side_rule_holds(a: Pt, b: Pt, obstacles: Sequence[Rect]) -> bool:
-    """Both ends on one side of every obstacle: the encoder's condition for a step."""
-    lo_x, hi_x, lo_y, hi_y = min(a[0], b[0]), max(a[0], b[0]), min(a[1], b[1]), max(a[1], b[1])
-    return all(hi_x <= r.x.lo or lo_x >= r.x.hi or hi_y <= r.y.lo or lo_y >= r.y.hi for r in obstacles)
 
 
 def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
@@ -35,7 +29,7 @@ def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
     kept: list[Pt] = []
     i = 0
     while i < len(points) - 1:
-        j = next(j for j in range(len(points) - 1, i, -1) if j == i + 1 or _side_rule_holds(points[i], points[j], obstacles))
+        j = next(j for j in range(len(points) - 1, i, -1) if j == i + 1 or all(side_rule_holds(points[i], points[j], r) for r in obstacles))
         kept.append(points[j])
         i = j
     return kept

@@ -207,9 +207,10 @@ def _visibility_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Seque
     return graph
 
 
-def segment_enters(p: Pt, q: Pt, obstacle: Rect) -> bool:
-    """Whether segment pq enters the open interior of ``obstacle`` (touching its boundary does not)."""
-    return not _segment_is_free(p, q, [(obstacle.x.lo, obstacle.x.hi, obstacle.y.lo, obstacle.y.hi)])
+def side_rule_holds(p: Pt, q: Pt, obstacle: Rect) -> bool:
+    """Both ends of pq on one side of ``obstacle``: the encoding's (sufficient) condition for a free step."""
+    return (max(p[0], q[0]) <= obstacle.x.lo or min(p[0], q[0]) >= obstacle.x.hi
+            or max(p[1], q[1]) <= obstacle.y.lo or min(p[1], q[1]) >= obstacle.y.hi)
 
 
 def _segment_is_free(p: Pt, q: Pt, boxes: Sequence[Box]) -> bool:

@@ -89,6 +89,9 @@ class Planner:
         self.build_ms = 0.0
         self.solve_ms = 0.0
         self.last: Attempt | None = None
+        """The attempt solved last (the bench reports its model's size)."""
+        self.chosen: Attempt | None = None
+        """The attempt whose plan was printed."""
         self.bound: float | None = None
         self.first: list[Waypoint] | None = None
         if self.kinds != ("feasible",) and request.formulation != "slides":  # the slides had no geometry
@@ -197,6 +200,10 @@ class Planner:
             solve_ms += result.solve_ms
             if result.status is Status.ERROR:
                 raise SolverError(f"{self.backend.name} failed: {result.message or 'no details'}")
+            if result.status is Status.NO_SOLUTION and encoding.model.start is not None:
+                # The limit came first; the start is a checked plan of this very model.
+                start = encoding.model.start
+                result = Result(Status.FEASIBLE, dict(start), encoding.model.objective.value(start), result.solve_ms)
             hits = encoding.collisions(result.values) if result.status.has_plan else []
             if not hits:
                 return replace(result, solve_ms=solve_ms)
@@ -257,7 +264,7 @@ class Planner:
         raise SolverError(f"{self.backend.name} reached the time limit at horizon {horizon} without finding a plan")
 
     def plan(self) -> Plan:
-        found = self.search()
+        found = self.chosen = self.search()
         waypoints = found.encoding.trace(found.result.values)
         plan = Plan(
             waypoints=waypoints,

@@ -55,19 +55,19 @@ def test_threading_between_two_walls_matches_the_visibility_graph() -> None:
     assert plan["objective"]["rounds"] >= 2  # the first polygon alone is too coarse
 
 
-def test_side_rule_needs_a_breakpoint_where_the_straight_segment_is_free() -> None:
-    # The diagonal (0,0)-(100,100) misses the inflated box [59,101]x[-1,41], but its bounding box does not.
+@pytest.mark.parametrize("formulation", ["tight", "eager"])
+def test_side_rule_needs_a_breakpoint_where_the_straight_segment_is_free(formulation: str) -> None:
+    # The diagonal (0,0)-(100,100) misses the inflated box [59,101]x[-1,41], but its bounding box does not:
+    # the side rule, a sufficient condition, needs one breakpoint; lazily or not, the answer is the same.
     w = world([(60, 100, 0, 40)])
     mission = ast.Mission(parse_formula("F GoTo(goal)"))
-    eager = Request(objective="euclidean", horizon=1, solver="highs", formulation="eager")
+    one_step = Request(objective="euclidean", horizon=1, solver="highs", formulation=formulation)
     with pytest.raises(NoPlanError):
-        Planner(mission, w, eager).plan()
+        Planner(mission, w, one_step).plan()
     assert oracle(w) == pytest.approx(math.hypot(100, 100))
-    plan = euclidean_plan(w, horizon=2)
+    two_steps = Request(objective="euclidean", horizon=2, solver="highs", formulation=formulation, gap=GAP)
+    plan = Planner(mission, w, two_steps).plan().to_json(timing=False)
     assert oracle(w) - ROUNDING <= plan["objective"]["value"] <= oracle(w) * (1 + GAP) + ROUNDING
-    # Lazily, the box enters the model only when a step runs into it; the straight step never does.
-    lazy = euclidean_plan(w, horizon=1)
-    assert lazy["objective"]["value"] == pytest.approx(math.hypot(100, 100), abs=ROUNDING)
 
 
 def test_automatic_horizon_and_a_lexicographic_sequence() -> None:

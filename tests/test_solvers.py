@@ -255,3 +255,43 @@ def test_export_suffix_must_suit_the_solver(tmp_path: Path, solver: str, file: s
     done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--solver", solver, "--export-model", file, cwd=tmp_path)
     assert done.returncode == 2 and f"needs a {wanted} file name" in done.stderr
     assert not (tmp_path / file).exists()
+
+
+def _outcome(mission: str, world, solver: str, **request) -> tuple[str, float | None]:
+    from itmp_cli.errors import NoPlanError
+    from itmp_cli.planner import Planner, Request
+    from itmp_cli.spec import ast
+
+    try:
+        plan = Planner(ast.Mission(parse_formula(mission)), world, Request(solver=solver, **request)).plan()
+    except NoPlanError:
+        return ("no plan", None)
+    return (plan.status, round(plan.objective_value, 3))
+
+
+def test_lazy_obstacles_give_every_solver_the_same_answer() -> None:
+    # Regression: obstacles were once added only when a plan ran into them, then held to the side
+    # rule at every step, so "no plan" depended on which solver's path had been taken.
+    from itmp_cli.world import World
+
+    world = World.model_validate({
+        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
+        "obstacles": [{"name": "A", "x": [1.5, 2.5], "y": [4.5, 8.5]}],
+    })
+    mission = "F (x + y >= 20 & x >= 5 & x <= 10)"
+    for horizon in (1, 2):
+        answers = {_outcome(mission, world, s, horizon=horizon, formulation=f) for s in ("cbc", "highs", "z3") for f in ("tight", "eager")}
+        assert len(answers) == 1, answers
+
+
+def test_obstacle_names_that_pulp_would_merge_stay_apart() -> None:
+    from itmp_cli.world import World
+
+    world = World.model_validate({
+        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
+        "obstacles": [{"name": "w_1", "x": [5, 6], "y": [0, 15]}, {"name": "w-1", "x": [10, 11], "y": [5, 20]}],
+        "locations": {"goal": [18, 2]},
+    })
+    answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "highs", "z3")}
+    # over the first wall (y up to 15.5), down under the second (to 4.5), then to the goal: 18 + 15.5 + 11 + 2.5
+    assert answers == {("optimal", 47.0)}, answers

@@ -174,3 +174,9 @@ def test_format_then_parse_is_the_identity(f: ast.Formula) -> None:
     text = format_formula(f)
     assert parse_formula(text) == f, text
     assert format_formula(parse_formula(text)) == text
+
+
+@pytest.mark.parametrize("text", ["F (x <= 1e400 * 0)", "F (1e400 * x <= 0)", "F (1e300 * 1e300 * x <= 0)", "GoTo(1e999, 0)"])
+def test_numbers_too_large_to_represent_are_errors(text: str) -> None:
+    with pytest.raises(SpecError, match="too large"):
+        parse_formula(text)

@@ -51,7 +51,8 @@ class Lowering:
         pv: dict[Var, pulp.LpVariable] = {}
         for v in model.variables:
             cat = pulp.LpBinary if v.kind is VarKind.BINARY else pulp.LpContinuous
-            pv[v] = prob.add_variable(v.name, v.lo, v.hi, cat=cat)
+            # The index keeps names unique after PuLP rewrites characters such as '-' in them.
+            pv[v] = prob.add_variable(f"{v.name}_{v.index}", v.lo, v.hi, cat=cat)
         rows: list[pulp.LpConstraint] = []
         for c in model.constraints:
             rows.append(_row(_terms(c.expr, pv), c.expr.const, _SENSE[c.sense]))
@@ -107,7 +108,8 @@ class MilpBackend:
                 options = ["preprocess off"] if warm else []
                 return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm, options=options)
             if self.name == "highs":
-                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm)
+                # PuLP hands warmStart to highspy as an option it does not know: no start for HiGHS.
+                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip)
             # whole seconds: some of PuLP's command-line solvers (glpsol) reject a fraction
             seconds = None if time_limit is None else math.ceil(time_limit)
             return pulp.getSolver(self.name, msg=False, timeLimit=seconds, mip=mip)

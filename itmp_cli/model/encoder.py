@@ -13,7 +13,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..geometry import segment_enters
+from ..geometry import side_rule_holds
 from ..plan import Waypoint
 from ..spec import ast
 from ..world import World, normalise_heading, pose_offset
@@ -116,7 +116,6 @@ class Encoding:
             raise ValueError("the horizon must be at least 1")
         if formulation not in FORMULATIONS:
             raise ValueError(f"unknown formulation {formulation!r}")
-        self.formulation = formulation
         self.world = world
         self.K = horizon
         self.objects = objects
@@ -237,12 +236,16 @@ class Encoding:
             self._sides.append(sides)
 
     def collisions(self, values: dict[Var, float]) -> list[str]:
-        """Obstacles not yet in the model that some step of the solution runs into, sorted."""
+        """Obstacles not yet in the model whose side rule some step of the solution breaks, sorted.
+
+        Testing the side rule, not mere contact, makes the lazy model converge to the eager one:
+        the answer (a plan, or none) is then the eager model's whatever path the solver took.
+        """
         hits = set()
         for s in range(1, self.K + 1):
             a = (values[self.x[s - 1]], values[self.y[s - 1]])
             b = (values[self.x[s]], values[self.y[s]])
-            hits.update(name for name, r in self.obstacles.items() if name not in self.active and segment_enters(a, b, r))
+            hits.update(name for name, r in self.obstacles.items() if name not in self.active and not side_rule_holds(a, b, r))
         return sorted(hits)
 
     def _manhattan(self) -> LinExpr:

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import functools
+import math
 from importlib import resources
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..errors import SourceLocation, SpecError
@@ -160,10 +161,15 @@ class _ToAst(Transformer):
         return -int(token)
 
     def signed_number(self, token):
-        return float(token)
+        return self._finite(float(token), token)
 
     def neg_number(self, token):
-        return -float(token)
+        return -self._finite(float(token), token)
+
+    def _finite(self, value: float, where) -> float:
+        if not math.isfinite(value):
+            raise self._error("the number is too large to be represented", where)
+        return value
 
     def true(self):
         return ast.Const(True)
@@ -209,7 +215,7 @@ class _ToAst(Transformer):
 
     # ---- linear terms
     def number(self, token):
-        return ast.LinTerm.constant(float(token))
+        return ast.LinTerm.constant(self._finite(float(token), token))
 
     def neg(self, term):
         return term.scale(-1.0)
@@ -225,9 +231,10 @@ class _ToAst(Transformer):
         a, b = children
         if not a.is_constant and not b.is_constant:
             raise self._error("a product of two variables is not linear; one factor must be a number", meta)
-        if a.is_constant:
-            return b.scale(a.const)
-        return a.scale(b.const)
+        product = b.scale(a.const) if a.is_constant else a.scale(b.const)
+        if not all(math.isfinite(c) for _, c in product.coefs) or not math.isfinite(product.const):
+            raise self._error("the product is too large to be represented", meta)
+        return product
 
     @v_args(meta=True)
     def div(self, meta, children):
