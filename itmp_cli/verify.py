@@ -343,15 +343,20 @@ def _check_objective(trace: _Trace) -> list[Violation]:
 # --------------------------------------------------------------------------- the mission
 
 
-_RELATIONS: dict[str, Callable[[float], bool]] = {
-    # Each takes lhs - rhs; "<=" / ">", ">=" / "<" and "=" / "!=" are exact complements.
-    "<=": lambda d: d <= TOLERANCE,
-    ">": lambda d: d > TOLERANCE,
-    ">=": lambda d: d >= -TOLERANCE,
-    "<": lambda d: d < -TOLERANCE,
-    "=": lambda d: abs(d) <= TOLERANCE,
-    "!=": lambda d: abs(d) > TOLERANCE,
+_RELATIONS: dict[str, Callable[[float, float], bool]] = {
+    # Each takes lhs - rhs and the tolerance; "<=" / ">", ">=" / "<" and "=" / "!=" are exact complements.
+    "<=": lambda d, t: d <= t,
+    ">": lambda d, t: d > t,
+    ">=": lambda d, t: d >= -t,
+    "<": lambda d, t: d < -t,
+    "=": lambda d, t: abs(d) <= t,
+    "!=": lambda d, t: abs(d) > t,
 }
+
+
+def _tolerance(term: ast.LinTerm) -> float:
+    """τ scaled by the coefficients, which multiply the rounding of the printed coordinates."""
+    return TOLERANCE * max(1.0, sum(abs(c) for _, c in term.coefs))
 
 
 def _is_chain(node: ast.Formula) -> bool:
@@ -429,10 +434,10 @@ class _Evaluator:
                 return _close(s.position, self._point(HOME))
             case ast.In(region):
                 rect = self.world.regions[region]
-                return all(_RELATIONS[">="](v - iv.lo) and _RELATIONS["<="](v - iv.hi)
+                return all(_RELATIONS[">="](v - iv.lo, TOLERANCE) and _RELATIONS["<="](v - iv.hi, TOLERANCE)
                            for v, iv in ((s.x, rect.x), (s.y, rect.y)))
             case ast.Relation(lhs, op, rhs):
-                return _RELATIONS[op](self._value(lhs, k) - self._value(rhs, k))
+                return _RELATIONS[op](self._value(lhs, k) - self._value(rhs, k), _tolerance(lhs - rhs))
             case ast.Not(arg):
                 return not holds(arg, k)
             case ast.And(left, right):

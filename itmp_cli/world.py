@@ -25,9 +25,10 @@ class FieldProblem(ValueError):
 
 
 def normalise_heading(degrees: float) -> float:
-    """Heading in [0, 360)."""
-    value = math.fmod(float(degrees), 360.0)
-    return value + 360.0 if value < 0 else value
+    """Heading in [0, 360), to the 3 decimals a plan prints, so a printed pose is the pose itself."""
+    value = math.fmod(round(float(degrees), 3), 360.0)
+    value = value + 360.0 if value < 0 else value
+    return 0.0 if value >= 360.0 else value
 
 
 class _Strict(BaseModel):

@@ -201,3 +201,22 @@ def test_bare_task_warns_on_stderr(tmp_path: Path) -> None:
 def test_version() -> None:
     done = run_itmp("--version")
     assert done.returncode == 0 and done.stdout.startswith("itmp ")
+
+
+@pytest.mark.parametrize("mission", ["F (3000 * y >= 1000)", "F (x - 2500 * next(y) < -12000)"])
+def test_large_coefficients_survive_rounding(seed_world, mission: str) -> None:
+    # Regression: the printed plan's rounding, times a large coefficient, once broke the check (exit 4).
+    plan = plan_for(mission, seed_world, max_horizon=4)
+    assert plan["verified"] is True
+
+
+def test_odd_approach_headings_survive_rounding() -> None:
+    from itmp_cli.world import World
+
+    world = World.model_validate({
+        "workspace": {"x": [0, 20000], "y": [0, 20000]}, "robot": {"start": [1000, 1000], "size": 4000},
+        "objects": [{"id": 1, "position": [10000, 10000], "approach": [10.0004]}],
+    })
+    assert world.object(1).approach == (10.0,)
+    plan = plan_for("F PickUp[1]", world)
+    assert plan["verified"] is True and plan["waypoints"][-1]["theta"] == 10.0

@@ -471,11 +471,12 @@ class Encoding:
             return _decide(expr.const, op)
         if op == "!=":
             return self._junction(True, [self._relation(term, "<", k), self._relation(term, ">", k)])
+        margin = MARGIN * max(1.0, sum(abs(c) for _, c in term.coefs))  # as the checker's scaled τ
         constraint = {
             "<=": le(expr, 0),
-            "<": le(expr, -MARGIN),
+            "<": le(expr, -margin),
             ">=": ge(expr, 0),
-            ">": ge(expr, MARGIN),
+            ">": ge(expr, margin),
             "=": eq(expr, 0),
         }[op]
         if constraint.always_true():
