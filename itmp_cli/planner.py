@@ -139,14 +139,21 @@ class Planner:
                 if i == 0:
                     self._accelerate(encoding, horizon, kind)
                 result = self._solve(encoding, optimise=True)
-            results.append(result)
             if not result.status.has_plan:
+                if results and result.status is Status.NO_SOLUTION:
+                    # A limit in a later criterion: keep the plan of the earlier ones, unproven.
+                    results.append(replace(results[-1], status=Status.FEASIBLE))
+                    euclidean = None if kind == "euclidean" else euclidean
+                    break
+                results.append(result)
                 break
+            results.append(result)
             score = float(round(result.objective)) if kind == "waypoints" else float(result.objective)
             scores.append(score)
             if i < len(self.kinds) - 1:  # hold this criterion at its optimum for the next ones
                 encoding.model.add(le(expr, score + IMPROVEMENT * max(1.0, abs(score))))
-                encoding.model.start = None
+                encoding.start_plan = encoding.trace(result.values)  # it meets the held row: a start
+                encoding.model.start = encoding.start_from(encoding.start_plan)
         final = results[-1]
         if final.status.has_plan:
             status = Status.OPTIMAL if all(r.status is Status.OPTIMAL for r in results) else Status.FEASIBLE
@@ -168,24 +175,29 @@ class Planner:
         """Minimise the polygonal lower approximation, cutting along the plan's own directions, until the
         true length of the plan and the proven bound agree within the gap."""
         encoding.model.minimise(encoding.euclidean_lengths(EUCLIDEAN_DIRECTIONS))
+        encoding.start_plan = encoding.model.start = None  # a start would lack the new length variables
         rounds, solve_ms = 0, 0.0
+        best: tuple[Result, dict[str, float]] | None = None
         while True:
             rounds += 1
             result = self._solve(encoding, optimise=True)
             solve_ms += result.solve_ms
             if not result.status.has_plan:
+                if best is not None and result.status is Status.NO_SOLUTION:  # a limit: keep the last round
+                    return replace(best[0], status=Status.FEASIBLE, solve_ms=solve_ms), best[1]
                 return result, {}
             steps = encoding.steps_of(result.values)
             length = math.fsum(math.hypot(dx, dy) for dx, dy in steps)
             bound = result.objective if result.status is Status.OPTIMAL else 0.0
             gap = 0.0 if length <= 1e-9 else max(0.0, (length - bound) / length)
+            best = (Result(result.status, result.values, length, solve_ms),
+                    {"length": length, "bound": bound, "gap": gap, "rounds": float(rounds)})
             if gap <= self.request.gap or rounds >= EUCLIDEAN_MAX_ROUNDS:
                 break
             new = [encoding.add_length_cut(math.atan2(dy, dx)) for dx, dy in steps if math.hypot(dx, dy) > 1e-9]
             if not any(new):
                 break
-        result = Result(result.status, result.values, length, solve_ms)
-        return result, {"length": length, "bound": bound, "gap": gap, "rounds": float(rounds)}
+        return best
 
     def _solve(self, encoding: Encoding, optimise: bool) -> Result:
         """Solve; while the plan runs into obstacles not yet in the model, add them and solve again.
@@ -245,10 +257,10 @@ class Planner:
         return best
 
     def _meets_bound(self, result: Result) -> bool:
-        """A proven optimum equal to the geometric lower bound: no horizon can do better."""
+        """A plan as short as the geometric lower bound: no plan of any horizon does better."""
         return (
             self.bound is not None
-            and result.status is Status.OPTIMAL
+            and result.status.has_plan
             and result.objective is not None
             and result.objective <= self.bound + IMPROVEMENT * max(1.0, self.bound)
         )
@@ -268,7 +280,7 @@ class Planner:
         waypoints = found.encoding.trace(found.result.values)
         plan = Plan(
             waypoints=waypoints,
-            status=found.result.status.value,
+            status=self._status(found.result).value,
             objective_kind=",".join(self.kinds),
             objective_value=found.scores[0],
             solver=self.backend.name,
@@ -289,8 +301,14 @@ class Planner:
         plan.verified = True
         return plan
 
+    def _status(self, result: Result) -> Status:
+        """A Manhattan plan that meets the bound is optimal, proven by the bound, even if the solver stopped early."""
+        if self.kinds == ("manhattan",) and self._meets_bound(result):
+            return Status.OPTIMAL
+        return result.status
+
     def _optimality(self, result: Result) -> str | None:
-        if result.status is not Status.OPTIMAL:
+        if self._status(result) is not Status.OPTIMAL:
             return None
         return "global" if self._meets_bound(result) else "horizon"
 
