@@ -272,7 +272,7 @@ class Planner:
             scope = f"horizon {horizon}" if self.request.horizon is not None else f"any horizon up to {horizon}"
             reasons = infeasibility_reasons(self.mission, self.world)
             why = "".join(f"\n  - {r}" for r in reasons)
-            raise NoPlanError(f"no plan satisfies the mission within {scope}{why}")
+            raise NoPlanError(f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md){why}")
         raise SolverError(f"{self.backend.name} reached the time limit at horizon {horizon} without finding a plan")
 
     def plan(self) -> Plan:
