@@ -109,7 +109,8 @@ class MilpBackend:
                 return pulp.PULP_CBC_CMD(msg=False, timeLimit=time_limit, mip=mip, warmStart=warm, options=options)
             if self.name == "highs":
                 # PuLP hands warmStart to highspy as an option it does not know: no start for HiGHS.
-                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip)
+                # HiGHS stops at a 0.01 % gap by default; "optimal" here means proven.
+                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, gapRel=0.0)
             # whole seconds: some of PuLP's command-line solvers (glpsol) reject a fraction
             seconds = None if time_limit is None else math.ceil(time_limit)
             return pulp.getSolver(self.name, msg=False, timeLimit=seconds, mip=mip)
