@@ -30,6 +30,7 @@ from .world import World, load_world
 
 app = typer.Typer(
     add_completion=False,
+    rich_markup_mode=None,  # help texts hold literal brackets such as itmp[plot]
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="Optimized integrated task and motion planning: CLTLB(D) missions to optimal waypoint plans.",
@@ -106,6 +107,9 @@ def plan(
         "or a comma-separated sequence solved lexicographically, e.g. waypoints,euclidean.",
     ),
     gap: float = typer.Option(0.001, help="Relative gap at which the Euclidean refinement stops."),
+    formulation: str = typer.Option(
+        "tight", help="Model formulation of docs/encoding.md: tight (lazy obstacles), eager, or slides (the baseline)."
+    ),
     horizon: Optional[int] = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
     max_horizon: Optional[int] = typer.Option(
         None, min=1, help="Largest K the automatic horizon search tries [default: 30, or the first plan's horizon if larger]."
@@ -130,7 +134,7 @@ def plan(
         if plot is not None:
             check_plot_path(plot)
         mission, w = _load(spec, world, quiet)
-        request = Request(objective, horizon, max_horizon, backend.name, time_limit, gap=gap)
+        request = Request(objective, horizon, max_horizon, backend.name, time_limit, formulation=formulation, gap=gap)
         show = not quiet and sys.stderr.isatty()
         with err.status("planning") if show else contextlib.nullcontext() as status:
             progress = (lambda msg: status.update(msg)) if show else None
@@ -138,7 +142,10 @@ def plan(
             result = planner.plan()
         if export_model is not None and planner.chosen is not None:
             model = planner.chosen.encoding.model
-            write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
+            try:
+                write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
+            except OSError as e:
+                raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
         _emit(FORMATS[format.value](data), output)
         if plot is not None:

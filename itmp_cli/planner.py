@@ -16,6 +16,7 @@ from .model.encoder import FORMULATIONS, Encoding
 from .firstplan import geometric_plan
 from .plan import Plan, Waypoint
 from .spec import ast
+from .spec.format import format_formula
 from .verify import trace_tasks, verify_plan
 from .world import World
 
@@ -94,17 +95,21 @@ class Planner:
         """The attempt whose plan was printed."""
         self.bound: float | None = None
         self.first: list[Waypoint] | None = None
-        if self.kinds != ("feasible",) and request.formulation != "slides":  # the slides had no geometry
-            started = time.perf_counter()
-            found = geometric_plan(mission, world)
-            self.first = None if found is None else found[0]
-            if self.kinds[0] == "manhattan":
-                forced = chain_stages(mission.formula, world)
-                # The first plan follows the cheapest visit of its chain; when that is the forced chain,
-                # its length is the bound and the chain need not be solved twice.
-                same = found is not None and found[2] == forced
-                self.bound = found[1] if same else stages_cost(forced, world)
-            self.build_ms += (time.perf_counter() - started) * 1000
+        started = time.perf_counter()
+        geometry = request.formulation != "slides"  # the slides had no exact geometry
+        found = geometric_plan(mission, world) if geometry and self.kinds != ("feasible",) else None
+        self.first = None if found is None else found[0]
+        forced = chain_stages(mission.formula, world)
+        if forced:
+            # The first plan follows the cheapest visit of its chain; when that is the forced chain,
+            # its length is the chain's cost and the chain need not be solved twice.
+            cost = found[1] if found is not None and found[2] == forced else stages_cost(forced, world)
+            if cost is None:
+                tasks = " U ".join(format_formula(stage.task) for stage in forced)
+                self._raise_no_plan(f"the tasks {tasks} cannot be reached in this order (exact shortest paths)")
+            if geometry and self.kinds[0] == "manhattan":
+                self.bound = cost
+        self.build_ms += (time.perf_counter() - started) * 1000
         self.max_horizon = request.max_horizon or max(DEFAULT_MAX_HORIZON, len(self.first or ()) - 1)
 
     def _remaining(self) -> float | None:
@@ -265,14 +270,16 @@ class Planner:
             and result.objective <= self.bound + IMPROVEMENT * max(1.0, self.bound)
         )
 
+    def _raise_no_plan(self, headline: str) -> None:
+        why = "".join(f"\n  - {r}" for r in infeasibility_reasons(self.mission, self.world))
+        raise NoPlanError(headline + why)
+
     def _raise_for(self, result: Result, horizon: int) -> None:
         if result.status.has_plan:
             return
         if result.status is Status.INFEASIBLE:
             scope = f"horizon {horizon}" if self.request.horizon is not None else f"any horizon up to {horizon}"
-            reasons = infeasibility_reasons(self.mission, self.world)
-            why = "".join(f"\n  - {r}" for r in reasons)
-            raise NoPlanError(f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md){why}")
+            self._raise_no_plan(f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md)")
         raise SolverError(f"{self.backend.name} reached the time limit at horizon {horizon} without finding a plan")
 
     def plan(self) -> Plan:

@@ -220,3 +220,24 @@ def test_odd_approach_headings_survive_rounding() -> None:
     assert world.object(1).approach == (10.0,)
     plan = plan_for("F PickUp[1]", world)
     assert plan["verified"] is True and plan["waypoints"][-1]["theta"] == 10.0
+
+
+@pytest.mark.parametrize(
+    "mission, reason",
+    [
+        ("PickUp[1] U DropOff[1, (0, 2000)]", "no pose in front of (0, 2000) is reachable"),
+        ("F GoTo(3000, 3300)", "inside obstacle 'wall'"),
+    ],
+)
+def test_unreachable_chains_fail_fast_with_a_reason(seed_world, mission: str, reason: str) -> None:
+    # Regression: these once searched every horizon (minutes) before saying there was no plan.
+    with pytest.raises(NoPlanError) as info:
+        Planner(ast.Mission(parse_formula(mission)), seed_world, Request())
+    assert "cannot be reached in this order" in str(info.value) and reason in str(info.value)
+
+
+def test_byte_order_mark_is_ignored(tmp_path: Path) -> None:
+    spec = tmp_path / "m.ltl"
+    spec.write_bytes(b"\xef\xbb\xbfF GoHome\n")
+    done = run_itmp("check", spec)
+    assert done.returncode == 0 and done.stdout == "F GoHome\n"

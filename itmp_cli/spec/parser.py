@@ -278,6 +278,8 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
         raise SpecError("the spec is empty: write a formula such as 'F GoHome'", where.at(1, 1))
     try:
         tree = _parser().parse(text)
+    except RecursionError:
+        raise SpecError("the formula is nested too deeply", where.at(1, 1)) from None
     except UnexpectedCharacters as e:
         raise SpecError(
             f"unexpected character {text[e.pos_in_stream]!r}; expected {_expected(set(e.allowed or ()))}",
@@ -309,12 +311,14 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
         if isinstance(e.orig_exc, SpecError):
             raise e.orig_exc from None
         raise
+    except RecursionError:
+        raise SpecError("the formula is nested too deeply", where.at(1, 1)) from None
 
 
 def decode_spec(data: bytes, path: str) -> str:
     """Decode spec bytes as UTF-8, reporting the line and column of the first bad byte."""
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8").removeprefix("\ufeff")  # a byte-order mark is not part of the text
     except UnicodeDecodeError as e:
         before = data[: e.start].decode("utf-8", errors="replace")
         line = before.count("\n") + 1
