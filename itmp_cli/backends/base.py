@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -32,6 +33,11 @@ class Result:
     objective: float | None = None
     solve_ms: float = 0.0
     message: str = ""
+
+
+def elapsed_ms(started: float) -> float:
+    """Milliseconds since ``started``, a ``time.perf_counter()`` reading."""
+    return (time.perf_counter() - started) * 1000.0
 
 
 class Backend(Protocol):

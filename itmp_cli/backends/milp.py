@@ -14,7 +14,7 @@ from typing import Iterator
 import pulp
 
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Result, Status
+from .base import Result, Status, elapsed_ms
 
 
 @contextlib.contextmanager
@@ -134,15 +134,15 @@ class MilpBackend:
         try:
             self._run(prob, self._solver(time_limit, warm=warm))
         except pulp.PulpSolverError as e:
-            return Result(Status.ERROR, message=str(e), solve_ms=_ms(started))
+            return Result(Status.ERROR, message=str(e), solve_ms=elapsed_ms(started))
         status = _status(prob)
         if not status.has_plan:
-            return Result(status, solve_ms=_ms(started))
+            return Result(status, solve_ms=elapsed_ms(started))
         if not optimise:
             status = Status.FEASIBLE
         values = self._polished(lowering, model)
         objective = model.objective.value(values)
-        return Result(status, values, objective, _ms(started))
+        return Result(status, values, objective, elapsed_ms(started))
 
     def _polished(self, lowering: Lowering, model: Model) -> dict[Var, float]:
         """Fix the binaries at their rounded values and re-solve the LP.
@@ -171,9 +171,6 @@ class MilpBackend:
             else:
                 prob.writeLP(path)
 
-
-def _ms(started: float) -> float:
-    return (time.perf_counter() - started) * 1000.0
 
 
 def _status(prob: pulp.LpProblem) -> Status:

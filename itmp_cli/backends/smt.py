@@ -19,7 +19,7 @@ import z3
 
 from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Result, Status
+from .base import Result, Status, elapsed_ms
 
 _COMPARE = {
     Sense.LE: lambda a, b: a <= b,
@@ -171,11 +171,11 @@ class SmtBackend:
             status = status_for(answer, optimise, found is not None)
             if not status.has_plan or found is None:
                 reason = engine.reason_unknown() if answer == z3.unknown else ""
-                return Result(status, solve_ms=_ms(started), message=reason)
+                return Result(status, solve_ms=elapsed_ms(started), message=reason)
             values = lowering.values(found)
         except z3.Z3Exception as e:
-            return Result(Status.ERROR, solve_ms=_ms(started), message=str(e))
-        return Result(status, values, model.objective.value(values), _ms(started))
+            return Result(Status.ERROR, solve_ms=elapsed_ms(started), message=str(e))
+        return Result(status, values, model.objective.value(values), elapsed_ms(started))
 
     @staticmethod
     def _optimiser(lowering: Lowering, model: Model) -> z3.Optimize:
@@ -210,6 +210,3 @@ class SmtBackend:
         text = self._optimiser(Lowering(model), model).sexpr()
         Path(path).write_text(text, encoding="utf-8")
 
-
-def _ms(started: float) -> float:
-    return (time.perf_counter() - started) * 1000.0
