@@ -14,11 +14,12 @@ from .bounds import chain_stages, stages_cost
 from .model.core import ge, le
 from .model.encoder import FORMULATIONS, Encoding
 from .firstplan import geometric_plan
+from .geometry import side_rule_holds
 from .plan import Plan, Waypoint
 from .spec import ast
 from .spec.format import format_formula
 from .verify import trace_tasks, verify_plan
-from .world import World
+from .world import Rect, World
 
 OBJECTIVES = ("manhattan", "euclidean", "waypoints", "feasible")
 IMPROVEMENT = 1e-6
@@ -173,6 +174,9 @@ class Planner:
         if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
             encoding.model.add(ge(encoding.motion, self.bound))
         if self.first is not None and len(self.first) <= horizon + 1:
+            if encoding.formulation == "tight":
+                for name in _obstacles_between_tasks(self.first, encoding.obstacles):
+                    encoding.add_obstacle(name)
             encoding.start_plan = _padded(self.first, horizon)
             encoding.model.start = encoding.start_from(encoding.start_plan)
 
@@ -318,6 +322,16 @@ class Planner:
         if self._status(result) is not Status.OPTIMAL:
             return None
         return "global" if self._meets_bound(result) else "horizon"
+
+
+def _obstacles_between_tasks(plan: list[Waypoint], obstacles: dict[str, Rect]) -> list[str]:
+    """Obstacles in the way of a straight step between consecutive task poses of a plan.
+
+    A lazy model would add them in its first rounds anyway (the solver's first answer tends to cut
+    straight across); adding them up front saves those rounds.
+    """
+    poses = [(w.x, w.y) for w in plan if w.k == 0 or w.primitive in ("PickUp", "DropOff")] + [(plan[-1].x, plan[-1].y)]
+    return sorted(name for name, r in obstacles.items() for a, b in zip(poses, poses[1:]) if not side_rule_holds(a, b, r))
 
 
 def _padded(waypoints: list[Waypoint], horizon: int) -> list[Waypoint]:

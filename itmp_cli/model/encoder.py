@@ -116,6 +116,7 @@ class Encoding:
             raise ValueError("the horizon must be at least 1")
         if formulation not in FORMULATIONS:
             raise ValueError(f"unknown formulation {formulation!r}")
+        self.formulation = formulation
         self.world = world
         self.K = horizon
         self.objects = objects
