@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 from pathlib import Path
 from typing import Annotated, Any
@@ -215,11 +216,16 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def _node_at(root: yaml.Node | None, loc: tuple[Any, ...]) -> yaml.Node | None:
-    """The YAML node that a pydantic error location points at, as deep as it can be followed."""
+_KNOWN_KEYS = sorted({name for model in (World, Robot, WorldObject, Obstacle, Rect) for name in model.model_fields})
+
+
+def _node_at(root: yaml.Node | None, loc: tuple[Any, ...], key: bool = False) -> yaml.Node | None:
+    """The YAML node that a pydantic error location points at (the key itself, with ``key``)."""
     node = root
-    for part in loc:
+    for n, part in enumerate(loc):
         if isinstance(node, yaml.MappingNode):
+            if key and n == len(loc) - 1:
+                return next((k for k, _ in node.value if k.value == str(part)), node)
             nxt = next((v for k, v in node.value if k.value == str(part)), None)
             if nxt is None:
                 nxt = next((k for k, _ in node.value if k.value == str(part)), None)
@@ -270,11 +276,13 @@ def parse_world(text: str, path: str = "<world>") -> World:
         problem = (err.get("ctx") or {}).get("error")
         if isinstance(problem, FieldProblem):
             loc = loc + problem.loc
-        node = _node_at(root, loc)
+        unknown_key = err["type"] == "extra_forbidden"
+        node = _node_at(root, loc, key=unknown_key)
         location = where(node.start_mark) if node is not None else SourceLocation(path, 1, 1)
         message = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            message = f"unknown key '{loc[-1]}'"
+        if unknown_key:
+            close = difflib.get_close_matches(str(loc[-1]), _KNOWN_KEYS, n=1)
+            message = f"unknown key '{loc[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
             loc = loc[:-1]
         more = f" (and {e.error_count() - 1} more problem(s))" if e.error_count() > 1 else ""
         raise WorldError(f"{_format_loc(loc)}: {message}{more}", location) from None

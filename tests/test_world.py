@@ -79,3 +79,9 @@ def test_top_level_must_be_a_mapping() -> None:
 def test_yaml_is_loaded_safely() -> None:
     with pytest.raises(WorldError, match="invalid YAML"):
         parse_world("workspace: !!python/object/apply:os.system ['true']\n", "w.yaml")
+
+
+def test_unknown_key_points_at_the_key_and_suggests() -> None:
+    with pytest.raises(WorldError) as info:
+        parse_world(SEED.replace("locations:", "locatoins:"), "w.yaml")
+    assert str(info.value).startswith("w.yaml:11:1: (top level): unknown key 'locatoins' (did you mean 'locations'?)")
