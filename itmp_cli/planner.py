@@ -66,7 +66,6 @@ class Attempt:
 
     encoding: Encoding
     result: Result
-    build_ms: float
     scores: tuple[float, ...] = ()
     """The value of each objective of the sequence, for lexicographic comparison."""
     euclidean: dict[str, float] | None = None
@@ -127,11 +126,10 @@ class Planner:
     def attempt(self, horizon: int) -> Attempt:
         """Build and solve one horizon: each objective of the sequence in turn, the earlier ones held fixed."""
         self.progress(f"horizon {horizon}: solving")
-        build_before = self.build_ms
         encoding = self.encode(horizon)
         if self.kinds == ("feasible",):
             result = self._solve(encoding, optimise=False)
-            self.last = Attempt(encoding, result, self.build_ms - build_before, (0.0,))
+            self.last = Attempt(encoding, result, (0.0,))
             return self.last
         results: list[Result] = []
         scores: list[float] = []
@@ -166,7 +164,7 @@ class Planner:
             if euclidean is not None and euclidean["gap"] > self.request.gap:
                 status = Status.FEASIBLE
             final = Result(status, final.values, scores[0], sum(r.solve_ms for r in results))
-        self.last = Attempt(encoding, final, self.build_ms - build_before, tuple(scores), euclidean)
+        self.last = Attempt(encoding, final, tuple(scores), euclidean)
         return self.last
 
     def _accelerate(self, encoding: Encoding, horizon: int, kind: str) -> None:

@@ -24,6 +24,16 @@ def _primitive(w: dict[str, Any]) -> str:
     return name
 
 
+def _objective(objective: dict[str, Any]) -> str:
+    text = f"{objective['kind']} = {format_number(objective['value'])}"
+    values = objective.get("values", {})
+    if len(values) > 1:  # a sequence: every criterion, in its order
+        text += " (" + ", ".join(f"{k} {format_number(values[k])}" for k in objective["kind"].split(",")) + ")"
+    if "gap" in objective:
+        text += f" (gap {objective['gap']:.4%} after {objective['rounds']} rounds)"
+    return text
+
+
 def _optimality(plan: dict[str, Any]) -> str:
     bound = plan["objective"].get("bound")
     if plan.get("optimality") == "global":
@@ -48,7 +58,7 @@ def render_table(plan: dict[str, Any]) -> str:
     console = Console(file=out, width=200, color_system=None, highlight=False, emoji=False)
     console.print(table)
     summary = [
-        ("objective", f"{plan['objective']['kind']} = {format_number(plan['objective']['value'])}"),
+        ("objective", _objective(plan["objective"])),
         ("status", plan["status"] + _optimality(plan)),
         ("solver", plan["solver"]["name"]),
         ("horizon", str(plan["horizon"])),
