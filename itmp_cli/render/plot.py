@@ -60,6 +60,9 @@ def check_plot_path(path: str | Path) -> str:
         raise InputError(f"a plot is written as {' or '.join(PLOT_FORMATS)}, got '{path}'")
     if importlib.util.find_spec("matplotlib") is None:
         raise InputError(_NO_MATPLOTLIB)
+    folder = Path(path).resolve().parent
+    if not folder.is_dir():
+        raise InputError(f"cannot write {path}: the folder {folder} does not exist")
     return PLOT_FORMATS[suffix]
 
 
