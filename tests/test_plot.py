@@ -76,12 +76,14 @@ def test_missing_matplotlib_names_the_extra(tmp_path, seed_plan, seed_world, mon
     assert list(tmp_path.iterdir()) == []
 
 
-def test_check_plot_path():
-    """What the CLI asks before planning: the format, from the suffix in any case."""
-    assert check_plot_path("out/Seed.PNG") == "png"
+def test_check_plot_path(tmp_path):
+    """What the CLI asks before planning: the format, from the suffix in any case, and a folder that exists."""
+    assert check_plot_path(tmp_path / "Seed.PNG") == "png"
     assert check_plot_path("seed.svg") == "svg"
     with pytest.raises(InputError, match=r"\.png or \.svg, got 'seed\.jpg'"):
         check_plot_path("seed.jpg")
+    with pytest.raises(InputError, match="does not exist"):
+        check_plot_path(tmp_path / "missing" / "seed.png")
 
 
 def test_unwritable_place_is_an_input_error(tmp_path, seed_plan, seed_world):
