@@ -6,7 +6,7 @@ import re
 
 from .errors import SourceLocation, SpecError
 from .spec import ast
-from .spec.format import format_formula
+from .spec.format import format_formula, format_point
 from .geometry import manhattan_shortest_path
 from .world import HOME, World
 
@@ -73,7 +73,7 @@ def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
             p = world.robot.home_point if isinstance(node, ast.GoHome) else world.point(ast.place(node.target))
             why = _unreachable(world, p)
             if why:
-                reasons.append(f"{text} can never complete: the point ({p[0]:g}, {p[1]:g}) is {why}")
+                reasons.append(f"{text} can never complete: the point {format_point(p)} is {why}")
             continue
         if isinstance(node, ast.PickUp):
             target = world.object(node.obj).position
@@ -83,6 +83,6 @@ def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
             continue
         poses = [(h, p, _unreachable(world, p)) for h, p in world.poses_in_front(node.obj, target)]
         if all(why for _, _, why in poses):
-            detail = "; ".join(f"facing {h:g}° from ({p[0]:g}, {p[1]:g}) is {why}" for h, p, why in poses)
-            reasons.append(f"{text} can never complete: no pose in front of ({target[0]:g}, {target[1]:g}) is reachable: {detail}")
+            detail = "; ".join(f"facing {h:g}° from {format_point(p)} is {why}" for h, p, why in poses)
+            reasons.append(f"{text} can never complete: no pose in front of {format_point(target)} is reachable: {detail}")
     return reasons

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .spec import ast
-from .spec.format import format_formula, format_number
+from .spec.format import format_formula, format_number, format_point
 from .world import HOME, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
@@ -175,10 +175,6 @@ def _front(state: _State, world: World) -> XY:
     return (state.x + dx, state.y + dy)
 
 
-def _pt(p: XY) -> str:
-    return f"({format_number(round(p[0], 3))}, {format_number(round(p[1], 3))})"
-
-
 def _deg(heading: float) -> str:
     return format_number(round(heading, 3))
 
@@ -195,22 +191,22 @@ def _check_start(trace: _Trace, world: World) -> list[Violation]:
     first, robot = trace.states[0], world.robot
     found: list[Violation] = []
     if not _close(first.position, robot.start) or not _same_heading(first.theta, robot.heading):
-        found.append(Violation(0, "primitive", f"waypoint 0 is {_pt(first.position)} facing {_deg(first.theta)}, "
-                                               f"not the start {_pt(robot.start)} facing {_deg(robot.heading)}"))
+        found.append(Violation(0, "primitive", f"waypoint 0 is {format_point(first.position)} facing {_deg(first.theta)}, "
+                                               f"not the start {format_point(robot.start)} facing {_deg(robot.heading)}"))
     if first.carrying is not None:
         found.append(Violation(0, "primitive", f"waypoint 0 is {_holding(first.carrying)}; the robot starts "
                                                "empty-handed"))
     for o in world.objects:
         if not _close(first.objects[o.id], o.position):
-            found.append(Violation(0, "object", f"object {o.id} starts at {_pt(first.objects[o.id])}, "
-                                                f"not at its world position {_pt(o.position)}"))
+            found.append(Violation(0, "object", f"object {o.id} starts at {format_point(first.objects[o.id])}, "
+                                                f"not at its world position {format_point(o.position)}"))
     return found
 
 
 def _check_workspace(trace: _Trace, world: World) -> list[Violation]:
     ws = world.workspace
     return [
-        Violation(s.k, "workspace", f"the robot at {_pt(s.position)} (k={s.k}) is outside the workspace "
+        Violation(s.k, "workspace", f"the robot at {format_point(s.position)} (k={s.k}) is outside the workspace "
                                     f"x in [{ws.x.lo:g}, {ws.x.hi:g}], y in [{ws.y.lo:g}, {ws.y.hi:g}]")
         for s in trace.states
         if not ws.contains(s.position, margin=TOLERANCE)
@@ -240,8 +236,8 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
             hi = (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
             if _enters_open_box(prev.position, cur.position, lo, hi):
                 found.append(Violation(cur.k, "collision",
-                                       f"step {prev.k} -> {cur.k} ({cur.primitive}) from {_pt(prev.position)} "
-                                       f"to {_pt(cur.position)} crosses obstacle '{name}' inflated by "
+                                       f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
+                                       f"to {format_point(cur.position)} crosses obstacle '{name}' inflated by "
                                        f"the clearance {world.robot.clearance:g}"))
     return found
 
@@ -254,10 +250,10 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
             problems.append(f"ends facing {_deg(cur.theta)}, outside the heading set "
                             f"{{{', '.join(_deg(h) for h in world.headings())}}}")
         if cur.target is not None and not _close(cur.target, cur.position):
-            problems.append(f"names target {_pt(cur.target)} but ends at {_pt(cur.position)}")
+            problems.append(f"names target {format_point(cur.target)} but ends at {format_point(cur.position)}")
     else:
         if not _close(prev.position, cur.position):
-            problems.append(f"moves the robot from {_pt(prev.position)} to {_pt(cur.position)}; only GoTo moves")
+            problems.append(f"moves the robot from {format_point(prev.position)} to {format_point(cur.position)}; only GoTo moves")
         if not _same_heading(prev.theta, cur.theta):
             problems.append(f"turns the robot from {_deg(prev.theta)} to {_deg(cur.theta)}; only GoTo turns")
     if cur.primitive in ("GoTo", "Stay") and prev.carrying != cur.carrying:
@@ -276,8 +272,8 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
         if prev.carrying is not None:
             problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
         if not _close(_front(prev, world), prev.objects[j]):
-            problems.append(f"is not posed in front of object {j}: the robot faces {_pt(_front(prev, world))} "
-                            f"but the object is at {_pt(prev.objects[j])}")
+            problems.append(f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world))} "
+                            f"but the object is at {format_point(prev.objects[j])}")
         if cur.carrying != j:
             problems.append(f"ends {_holding(cur.carrying)} instead of carrying object {j}")
         put = prev.objects[j]
@@ -288,7 +284,7 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
             problems.append(f"ends {_holding(cur.carrying)}, not empty-handed")
         put = cur.objects[j]
     if cur.target is not None and not _close(cur.target, put):
-        problems.append(f"names target {_pt(cur.target)} but object {j} is at {_pt(put)}")
+        problems.append(f"names target {format_point(cur.target)} but object {j} is at {format_point(put)}")
     return problems
 
 
@@ -307,14 +303,14 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
     for s in trace.states:
         if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world)):
             found.append(Violation(s.k, "object", f"object {s.carrying} is carried at k={s.k}, so it must be at "
-                                                  f"{_pt(_front(s, world))}, but it is at "
-                                                  f"{_pt(s.objects[s.carrying])}"))
+                                                  f"{format_point(_front(s, world))}, but it is at "
+                                                  f"{format_point(s.objects[s.carrying])}"))
     for prev, cur in zip(trace.states, trace.states[1:]):
         for o in world.objects:
             held_throughout = prev.carrying == o.id == cur.carrying
             if not held_throughout and not _close(prev.objects[o.id], cur.objects[o.id]):
-                found.append(Violation(cur.k, "object", f"object {o.id} moves from {_pt(prev.objects[o.id])} to "
-                                                        f"{_pt(cur.objects[o.id])} in step {prev.k} -> {cur.k} "
+                found.append(Violation(cur.k, "object", f"object {o.id} moves from {format_point(prev.objects[o.id])} to "
+                                                        f"{format_point(cur.objects[o.id])} in step {prev.k} -> {cur.k} "
                                                         "without being carried"))
     return found
 

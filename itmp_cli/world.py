@@ -11,6 +11,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import SourceLocation, WorldError
+from .spec.format import format_point
 
 DEFAULT_APPROACH = (0.0, 90.0, 180.0, 270.0)
 HOME = "home"
@@ -143,12 +144,12 @@ class World(_Strict):
             points.append((("robot", "home"), self.robot.home))
         for loc, p in points:
             if not self.workspace.contains(p):
-                raise FieldProblem(loc, f"{_pt(p)} lies outside the workspace")
+                raise FieldProblem(loc, f"{format_point(p)} lies outside the workspace")
             for ob in self.obstacles:
                 if ob.inflated(self.robot.clearance).strictly_contains(p):
                     raise FieldProblem(
                         loc,
-                        f"{_pt(p)} lies inside obstacle '{ob.name}' inflated by the robot's clearance "
+                        f"{format_point(p)} lies inside obstacle '{ob.name}' inflated by the robot's clearance "
                         f"{self.robot.clearance:g}",
                     )
         return self
@@ -192,10 +193,6 @@ def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
     c = round(c) if abs(c - round(c)) < 1e-12 else c
     s = round(s) if abs(s - round(s)) < 1e-12 else s
     return (size / 2 * c, size / 2 * s)
-
-
-def _pt(p: tuple[float, float]) -> str:
-    return f"({p[0]:g}, {p[1]:g})"
 
 
 # --------------------------------------------------------------------------- loading

@@ -8,11 +8,7 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
-from ..spec.format import format_number
-
-
-def _pt(p: list[float] | None) -> str:
-    return "" if p is None else f"({format_number(p[0])}, {format_number(p[1])})"
+from ..spec.format import format_number, format_point
 
 
 def _primitive(w: dict[str, Any]) -> str:
@@ -20,7 +16,7 @@ def _primitive(w: dict[str, Any]) -> str:
     if w["object"] is not None:
         name += f"[{w['object']}]"
     if w["primitive"] == "DropOff":
-        name += f" at {_pt(w['target'])}"
+        name += f" at {format_point(w['target'])}"
     return name
 
 
@@ -49,7 +45,7 @@ def render_table(plan: dict[str, Any]) -> str:
                             ("θ", "right"), ("carrying", "right"), ("objects", "left")):
         table.add_column(header, justify=justify)
     for w in plan["waypoints"]:
-        objects = " ".join(f"{j}:{_pt(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
+        objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
         table.add_row(
             str(w["k"]), _primitive(w), format_number(w["x"]), format_number(w["y"]), format_number(w["theta"]),
             "" if w["carrying"] is None else str(w["carrying"]), objects,

@@ -5,6 +5,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from . import ast
 
 # Binding strength, loosest first; matches grammar/itmp.lark.
@@ -16,6 +18,11 @@ def format_number(value: float) -> str:
     if float(value).is_integer():
         return str(int(value))
     return repr(float(value))
+
+
+def format_point(p: Sequence[float]) -> str:
+    """``(x, y)`` with the numbers spelled as in formulas, rounded to the 3 decimals plans print."""
+    return f"({format_number(round(p[0], 3))}, {format_number(round(p[1], 3))})"
 
 
 def _format_target(target: ast.Target, parens: bool) -> str:
