@@ -38,9 +38,13 @@ TIMEOUT_SLACK_S = 20.0
 
 COLUMNS = (
     "family", "size", "instance", "solver", "formulation", "status", "objective", "bound", "matches_bound",
-    "optimality", "horizon", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "ratio", "message",
+    "optimality", "horizon", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "import_ms", "ratio", "message",
 )
 """The report's columns, in order (docs/benchmarks.md describes each)."""
+REFERENCE = "z3-direct"
+"""The pseudo-solver that runs ``reference_z3``: a hand-written Z3 model of a go-to instance at the horizon
+the planner starts from, to check that itmp's own Z3 lowering does not handicap Z3."""
+GOTO_MISSION = "F GoTo(goal)"
 SETTLED = ("optimal", "no-plan")
 """Statuses of runs that ended with a proven answer; the others hit a limit or failed."""
 
@@ -55,7 +59,7 @@ class Preset:
 PRESETS: dict[str, Preset] = {
     "quick": Preset(
         {"seed": (1,), "passages": (1, 2, 4), "maze": (3, 4), "clutter": (10, 40), "pickdrop": (1, 2)},
-        ("cbc", "highs", "z3"),
+        ("cbc", "highs", "z3", REFERENCE),
         20.0,
     ),
     "full": Preset(
@@ -66,7 +70,7 @@ PRESETS: dict[str, Preset] = {
             "clutter": (10, 20, 40, 80, 160),
             "pickdrop": (1, 2, 3, 4, 5),
         },
-        ("cbc", "highs", "z3"),
+        ("cbc", "highs", "z3", REFERENCE),
         120.0,
     ),
 }
@@ -114,7 +118,7 @@ def configure(
     usable = []
     for name in dict.fromkeys(solvers or preset.solvers):
         try:
-            usable.append(get_backend(name).name)
+            usable.append(REFERENCE if name == REFERENCE and get_backend("z3") else get_backend(name).name)
         except InputError as e:
             if solvers:
                 raise
@@ -123,7 +127,7 @@ def configure(
     for formulation in chosen_formulations:
         if formulation not in FORMULATIONS:
             raise InputError(f"unknown formulation '{formulation}'; choose one of: {', '.join(FORMULATIONS)}")
-    baseline_name = get_backend(baseline).name
+    baseline_name = REFERENCE if baseline == REFERENCE else get_backend(baseline).name
     if baseline_name not in usable:
         raise InputError(f"the baseline solver '{baseline}' must be one of the solvers run: {', '.join(usable)}")
     limit = preset.time_limit if time_limit is None else time_limit
@@ -133,9 +137,34 @@ def configure(
 # --------------------------------------------------------------------------- one run, in the child
 
 
+def run_reference(family: str, size: int, time_limit: float) -> dict[str, Any]:
+    """The straightforward Z3 model of a go-to instance, at the horizon of the first plan (which the
+    planner's search starts from); only its model building and solving are timed."""
+    from .firstplan import geometric_plan
+    from .reference_z3 import solve_goto
+    from .scenarios import generate
+    from .spec import ast, parse_formula
+    from .world import World
+
+    scenario = generate(family, size)
+    if scenario.mission.strip() != GOTO_MISSION:
+        return {"status": "error", "message": f"{REFERENCE} models only '{GOTO_MISSION}' missions"}
+    world = World.model_validate(scenario.world)
+    found = geometric_plan(ast.Mission(parse_formula(scenario.mission)), world)
+    if found is None:
+        return {"status": "error", "message": "no first plan to take the horizon from"}
+    horizon = len(found[0]) - 1
+    result = solve_goto(world, world.locations["goal"], horizon, time_limit)
+    return {"status": result.status, "message": "", "objective": result.objective, "horizon": horizon,
+            "build_ms": round(result.build_ms, 1), "solve_ms": round(result.solve_ms, 1),
+            "total_ms": round(result.build_ms + result.solve_ms, 1), "import_ms": 0.0}
+
+
 def run_one(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
     """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
-    from .backends import Status
+    if solver == REFERENCE:
+        return run_reference(family, size, time_limit)
+    from .backends import Status, get_backend
     from .planner import Planner, Request
     from .scenarios import generate
     from .spec import ast, parse_formula
@@ -147,7 +176,11 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     request = Request(objective="manhattan", max_horizon=MAX_HORIZON, solver=solver, time_limit=time_limit, formulation=formulation)
     row: dict[str, Any] = {"status": None, "message": ""}
     planner: Planner | None = None
+    loading = time.perf_counter()
+    with contextlib.suppress(InputError):  # an unknown solver is reported by the run below
+        get_backend(solver)  # loads the solver's library: paid once per process, not per plan
     started = time.perf_counter()
+    row["import_ms"] = round((started - loading) * 1000, 1)
     try:
         planner = Planner(mission, world, request)
         plan = planner.plan()
@@ -235,11 +268,17 @@ def run_bench(config: Config, progress: Callable[[str], None]) -> list[dict[str,
     from .scenarios import generate
 
     rows = []
-    total = len(config.instances) * len(config.formulations) * len(config.solvers)
+    scenarios = {(family, size): generate(family, size) for family, size in config.instances}
+
+    def solvers_for(family: str, size: int) -> list[str]:
+        goto = scenarios[family, size].mission.strip() == GOTO_MISSION
+        return [s for s in config.solvers if s != REFERENCE or goto]  # the reference models go-to missions only
+
+    total = sum(len(solvers_for(*instance)) for instance in config.instances) * len(config.formulations)
     for family, size in config.instances:
-        name = generate(family, size).name
+        name = scenarios[family, size].name
         for formulation in config.formulations:
-            for solver in config.solvers:
+            for solver in solvers_for(family, size):
                 progress(f"[{len(rows) + 1}/{total}] {name} {solver} {formulation}")
                 measured = run_isolated(family, size, solver, formulation, config.time_limit)
                 row = {column: None for column in COLUMNS}

@@ -47,6 +47,7 @@ def test_csv_has_one_row_per_run_with_the_documented_columns(csv_run) -> None:
         assert row["status"] == "optimal" and row["matches_bound"] == "True"
         assert int(row["binaries"]) > 0 and int(row["constraints"]) > 0
         assert float(row["total_ms"]) >= float(row["solve_ms"]) > 0
+        assert float(row["import_ms"]) >= 0  # measured apart: the solver library loads before the clock starts
         if row["solver"] == "cbc":
             assert float(row["ratio"]) == 1.0
     assert {r["objective"] for r in rows if r["instance"] == "seed"} == {"42500.0"}
@@ -120,3 +121,19 @@ def test_a_run_that_overruns_its_wall_clock_is_a_timeout(monkeypatch) -> None:
 def test_a_child_that_dies_is_a_crash_not_a_harness_failure() -> None:
     row = bench.run_isolated("no-such-family", 1, "cbc", "tight", 5.0)
     assert row["status"] == "crash" and "no-such-family" in row["message"]
+
+
+@pytest.mark.parametrize("family, size", [("passages", 2), ("maze", 3), ("clutter", 10)])
+def test_straightforward_z3_model_finds_the_planners_optimum(family: str, size: int) -> None:
+    """The hand-written Z3 model is a second, independent model of a go-to instance: same optimum."""
+    direct = bench.run_one(family, size, bench.REFERENCE, "tight", 60.0)
+    planned = bench.run_one(family, size, "cbc", "tight", 60.0)
+    assert direct["status"] == planned["status"] == "optimal"
+    assert direct["horizon"] == planned["horizon"]
+    assert direct["objective"] == pytest.approx(planned["objective"], abs=1e-6)
+    assert direct["total_ms"] == pytest.approx(direct["build_ms"] + direct["solve_ms"], abs=0.2)
+
+
+def test_straightforward_z3_model_refuses_other_missions() -> None:
+    row = bench.run_one("pickdrop", 1, bench.REFERENCE, "tight", 20.0)
+    assert row["status"] == "error" and "F GoTo(goal)" in row["message"]
