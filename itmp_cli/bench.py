@@ -118,7 +118,7 @@ def configure(
     usable = []
     for name in dict.fromkeys(solvers or preset.solvers):
         try:
-            usable.append(REFERENCE if name == REFERENCE and get_backend("z3") else get_backend(name).name)
+            usable.append(name if name == REFERENCE and get_backend("z3") else get_backend(name).name)  # z3-direct needs z3
         except InputError as e:
             if solvers:
                 raise
