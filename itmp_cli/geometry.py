@@ -3,16 +3,20 @@
 The robot's reference point must stay in the closed workspace and out of the *open* interior of every
 (inflated) obstacle, so it may run along obstacle edges, squeeze through a zero-width slit where two
 obstacles touch along an edge, and pass through a point where two obstacles touch at corners
-(docs/semantics.md). Both oracles build a finite graph that provably contains an optimal path and hand
-it to networkx's Dijkstra; ``chain_cost`` reuses one graph for a whole sequence of legs.
+(docs/semantics.md). Both oracles search a finite graph that provably contains an optimal path: the
+Euclidean one networkx's Dijkstra on a visibility graph, the Manhattan one an A* over the Hanan grid
+that is never built as a whole (it has O(n²) nodes for n obstacles, of which A* visits few).
+``chain_cost`` reuses one graph for a whole sequence of legs.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 from itertools import accumulate
 
 import networkx as nx
@@ -46,10 +50,6 @@ def manhattan_shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Seq
 def euclidean_shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Sequence[Rect]) -> Path | None:
     """The exact shortest straight-line (L2) path, or None if an end is not free or the goal is unreachable."""
     return _shortest_path(start, goal, workspace, obstacles, "euclidean")
-
-
-_VIRTUAL_ORIGIN = "virtual origin of chain_cost"
-"""A node label that cannot clash with the coordinate-pair nodes of the graphs."""
 
 
 @dataclass(frozen=True)
@@ -95,14 +95,12 @@ def chain_path(
     layers = [[(i, c) for i, c in enumerate(map(_as_point, stage)) if free(c, workspace, obstacles)] for stage in stages]
     graph = build_graph([origin, *(c for layer in layers for _, c in layer)], workspace, obstacles)
     reached: dict[Pt, float] = {origin: 0.0}
-    # per layer: candidate -> (index in its stage, predecessor point, node path from the predecessor)
-    back: list[dict[Pt, tuple[int, Pt, list[Pt]]]] = []
+    # per layer: candidate -> (index in its stage, node path from the candidate reached before it)
+    back: list[dict[Pt, tuple[int, list[Pt]]]] = []
     for layer in layers:
-        graph.add_weighted_edges_from((_VIRTUAL_ORIGIN, p, cost) for p, cost in reached.items())
-        distances, paths = nx.single_source_dijkstra(graph, _VIRTUAL_ORIGIN)
-        graph.remove_node(_VIRTUAL_ORIGIN)
-        hops = {c: (i, paths[c][1], paths[c][1:]) for i, c in layer if c in distances}
-        reached = {c: distances[c] for c in hops}
+        found = graph.search(reached, [c for _, c in layer])
+        hops = {c: (i, found[c][1]) for i, c in layer if c in found}
+        reached = {c: found[c][0] for c in hops}
         if not reached:
             return None
         back.append(hops)
@@ -111,18 +109,25 @@ def chain_path(
     choices: list[int] = []
     legs: list[Path] = []
     for hops in reversed(back):
-        index, before, nodes = hops[here]
+        index, nodes = hops[here]
         points = _bends_only(nodes)
         choices.append(index)
         legs.append(Path(math.fsum(distance(a, b) for a, b in zip(points, points[1:])), points))
-        here = before
+        here = nodes[0]
     return Chain(cost, tuple(reversed(choices)), tuple(reversed(legs)))
+
+
+class Graph(Protocol):
+    def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
+        """Each reachable target's least ``cost of a source + distance from it``, with the node path
+        from that source; unreachable targets are left out."""
+        ...
 
 
 # --------------------------------------------------------------------------- Manhattan: the Hanan grid
 
 
-def _hanan_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]) -> nx.Graph:
+class _HananGrid:
     """The free part of the Hanan grid through the terminals, the obstacle edges and the workspace sides.
 
     It contains an optimal rectilinear path: no obstacle edge runs strictly between two neighbouring
@@ -132,41 +137,112 @@ def _hanan_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[R
     it; repeating this puts every segment on the grid.
 
     Edge tests are exact: along a grid line a gap between neighbouring lines lies either wholly inside
-    an obstacle's open interior or wholly outside it. Blocked gaps are counted per line with difference
-    arrays, so building costs O(n) per obstacle plus O(grid) in total.
+    an obstacle's open interior or wholly outside it. Blocked gaps are marked per line with difference
+    arrays (O(n) per obstacle); a line's free gaps are summed up the first time the search reaches it.
     """
-    boxes = _boxes_meeting(workspace, obstacles)
-    xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
-    ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
-    # blocked_along_row[j][g]: +1/-1 marks where obstacles start/stop covering gap g of the row y = ys[j]
-    blocked_along_row = [[0] * len(xs) for _ in ys]
-    blocked_along_column = [[0] * len(ys) for _ in xs]
-    for x_lo, x_hi, y_lo, y_hi in boxes:
-        x_lines, x_gaps = _lines_strictly_inside(xs, x_lo, x_hi), _gaps_inside(xs, x_lo, x_hi)
-        y_lines, y_gaps = _lines_strictly_inside(ys, y_lo, y_hi), _gaps_inside(ys, y_lo, y_hi)
-        if x_gaps:
-            for j in y_lines:
-                blocked_along_row[j][x_gaps.start] += 1
-                blocked_along_row[j][x_gaps.stop] -= 1
-        if y_gaps:
-            for i in x_lines:
-                blocked_along_column[i][y_gaps.start] += 1
-                blocked_along_column[i][y_gaps.stop] -= 1
-    graph = nx.Graph()
-    graph.add_nodes_from(terminals)
-    for y, marks in zip(ys, blocked_along_row):
-        graph.add_weighted_edges_from(
-            ((xs[g], y), (xs[g + 1], y), xs[g + 1] - xs[g])
-            for g, blockers in enumerate(accumulate(marks[:-1]))
-            if blockers == 0
-        )
-    for x, marks in zip(xs, blocked_along_column):
-        graph.add_weighted_edges_from(
-            ((x, ys[g]), (x, ys[g + 1]), ys[g + 1] - ys[g])
-            for g, blockers in enumerate(accumulate(marks[:-1]))
-            if blockers == 0
-        )
-    return graph
+
+    def __init__(self, terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]):
+        boxes = _boxes_meeting(workspace, obstacles)
+        self.xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
+        self.ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
+        # marks[j][g]: +1/-1 where obstacles start/stop covering gap g of the row y = ys[j] (columns alike)
+        self._row_marks: dict[int, list[int]] = {}
+        self._column_marks: dict[int, list[int]] = {}
+        for x_lo, x_hi, y_lo, y_hi in boxes:
+            for lines, gaps, marks, width in (
+                (_lines_strictly_inside(self.ys, y_lo, y_hi), _gaps_inside(self.xs, x_lo, x_hi), self._row_marks, len(self.xs)),
+                (_lines_strictly_inside(self.xs, x_lo, x_hi), _gaps_inside(self.ys, y_lo, y_hi), self._column_marks, len(self.ys)),
+            ):
+                if gaps:
+                    for line in lines:
+                        line_marks = marks.setdefault(line, [0] * width)
+                        line_marks[gaps.start] += 1
+                        line_marks[gaps.stop] -= 1
+        self._row_free: dict[int, list[bool]] = {}
+        self._column_free: dict[int, list[bool]] = {}
+
+    @staticmethod
+    def _free_gaps(cache: dict[int, list[bool]], marks: dict[int, list[int]], line: int, width: int) -> list[bool]:
+        gaps = cache.get(line)
+        if gaps is None:
+            line_marks = marks.get(line)
+            gaps = [True] * (width - 1) if line_marks is None else [b == 0 for b in accumulate(line_marks[:-1])]
+            cache[line] = gaps
+        return gaps
+
+    def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
+        """A* from all sources at once for the shortest path with the fewest bends, until every target is
+        settled or nothing is left to reach.
+
+        A state is a grid node and the axis it was entered along, the cost the pair (length, bends),
+        compared in that order. The heuristic, the L1 distance to the nearest target, is consistent, so
+        a state's cost is final when it leaves the queue, for every target. Among equal costs the deeper
+        state goes first, which on open ground follows one path instead of flooding the rectangle of
+        equally short ones.
+        """
+        if not targets:
+            return {}
+        xs, ys = self.xs, self.ys
+        n_x, n_y = len(xs), len(ys)
+        goal_points = [(xs[bisect_left(xs, t[0])], ys[bisect_left(ys, t[1])]) for t in targets]
+
+        def estimate(i: int, j: int) -> float:
+            x, y = xs[i], ys[j]
+            return min(abs(x - gx) + abs(y - gy) for gx, gy in goal_points)
+
+        State = tuple[int, int, int]  # i, j, axis entered along (NO_AXIS at a source)
+        best: dict[State, tuple[float, int]] = {}
+        parent: dict[State, State | None] = {}
+        queue: list[tuple[float, int, float, State]] = []
+
+        def push(state: State, length: float, bends: int, before: State | None) -> None:
+            if (length, bends) < best.get(state, (math.inf, 0)):
+                best[state], parent[state] = (length, bends), before
+                heapq.heappush(queue, (length + estimate(state[0], state[1]), bends, -length, state))
+
+        for (sx, sy), cost in sorted(sources.items()):
+            push((bisect_left(xs, sx), bisect_left(ys, sy), _NO_AXIS), cost, 0, None)
+        settled: set[State] = set()
+        reached: dict[tuple[int, int], State] = {}
+        left = {(bisect_left(xs, gx), bisect_left(ys, gy)) for gx, gy in goal_points}
+        while queue and left:
+            _, bends, negative_length, state = heapq.heappop(queue)
+            if state in settled:
+                continue
+            settled.add(state)
+            i, j, entered = state
+            if (i, j) in left:
+                left.discard((i, j))
+                reached[i, j] = state
+            length = -negative_length
+            row = self._free_gaps(self._row_free, self._row_marks, j, n_x)
+            column = self._free_gaps(self._column_free, self._column_marks, i, n_y)
+            for axis, there_i, there_j, passable in (
+                (0, i + 1, j, i + 1 < n_x and row[i]),
+                (0, i - 1, j, i > 0 and row[i - 1]),
+                (1, i, j + 1, j + 1 < n_y and column[j]),
+                (1, i, j - 1, j > 0 and column[j - 1]),
+            ):
+                if passable and (there := (there_i, there_j, axis)) not in settled:
+                    step = abs(xs[there_i] - xs[i]) + abs(ys[there_j] - ys[j])
+                    turn = int(entered != axis and entered != _NO_AXIS)
+                    push(there, length + step, bends + turn, state)
+        found: dict[Pt, tuple[float, list[Pt]]] = {}
+        for t in targets:
+            state = reached.get((bisect_left(xs, t[0]), bisect_left(ys, t[1])))
+            if state is not None:
+                nodes: list[Pt] = []
+                walk: State | None = state
+                while walk is not None:
+                    nodes.append((xs[walk[0]], ys[walk[1]]))
+                    walk = parent[walk]
+                found[t] = (best[state][0], nodes[::-1])
+        return found
+
+
+_NO_AXIS = 2
+"""The axis of a search's source state (0 is x, 1 is y): its first move is no bend. A shortest path never
+reverses, so the axis alone tells a bend."""
 
 
 def _grid_lines(lo: float, hi: float, *coordinate_lists: Sequence[float]) -> list[float]:
@@ -187,7 +263,11 @@ def _gaps_inside(lines: list[float], lo: float, hi: float) -> range:
 # --------------------------------------------------------------------------- Euclidean: the visibility graph
 
 
-def _visibility_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]) -> nx.Graph:
+_VIRTUAL_ORIGIN = "virtual origin"
+"""A node label that cannot clash with the coordinate-pair nodes of the visibility graph."""
+
+
+class _VisibilityGraph:
     """Terminals and free obstacle corners, joined where the straight segment between them is free.
 
     A shortest path is taut, so it bends only at a point whose free neighbourhood is not convex. Away
@@ -195,16 +275,26 @@ def _visibility_graph(terminals: Sequence[Pt], workspace: Rect, obstacles: Seque
     obstacle edges and workspace sides through it), a convex cone, so workspace corners and crossings
     of obstacle edges with each other or with the workspace boundary are never needed as bends.
     """
-    boxes = _boxes_meeting(workspace, obstacles)
-    corners = ((x, y) for x_lo, x_hi, y_lo, y_hi in boxes for x in (x_lo, x_hi) for y in (y_lo, y_hi))
-    vertices = list(dict.fromkeys([*terminals, *(c for c in corners if free(c, workspace, obstacles))]))
-    graph = nx.Graph()
-    graph.add_nodes_from(vertices)
-    for i, p in enumerate(vertices):
-        graph.add_weighted_edges_from(
-            (p, q, math.dist(p, q)) for q in vertices[i + 1 :] if _segment_is_free(p, q, boxes)
-        )
-    return graph
+
+    def __init__(self, terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]):
+        boxes = _boxes_meeting(workspace, obstacles)
+        corners = ((x, y) for x_lo, x_hi, y_lo, y_hi in boxes for x in (x_lo, x_hi) for y in (y_lo, y_hi))
+        vertices = list(dict.fromkeys([*terminals, *(c for c in corners if free(c, workspace, obstacles))]))
+        self.graph = nx.Graph()
+        self.graph.add_nodes_from(vertices)
+        for i, p in enumerate(vertices):
+            self.graph.add_weighted_edges_from(
+                (p, q, math.dist(p, q)) for q in vertices[i + 1 :] if _segment_is_free(p, q, boxes)
+            )
+
+    def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
+        """Dijkstra from a virtual origin joined to each source by an edge weighing the source's cost."""
+        self.graph.add_weighted_edges_from((_VIRTUAL_ORIGIN, p, cost) for p, cost in sources.items())
+        try:
+            distances, paths = nx.single_source_dijkstra(self.graph, _VIRTUAL_ORIGIN)
+        finally:
+            self.graph.remove_node(_VIRTUAL_ORIGIN)
+        return {t: (distances[t], paths[t][1:]) for t in targets if t in distances}
 
 
 def side_rule_holds(p: Pt, q: Pt, obstacle: Rect) -> bool:
@@ -241,7 +331,7 @@ def _segment_is_free(p: Pt, q: Pt, boxes: Sequence[Box]) -> bool:
 # --------------------------------------------------------------------------- shared plumbing
 
 
-GraphBuilder = Callable[[Sequence[Pt], Rect, Sequence[Rect]], nx.Graph]
+GraphBuilder = Callable[[Sequence[Pt], Rect, Sequence[Rect]], Graph]
 
 
 def _manhattan(p: Pt, q: Pt) -> float:
@@ -249,8 +339,8 @@ def _manhattan(p: Pt, q: Pt) -> float:
 
 
 _METRICS: dict[str, tuple[GraphBuilder, Callable[[Pt, Pt], float]]] = {
-    "manhattan": (_hanan_graph, _manhattan),
-    "euclidean": (_visibility_graph, math.dist),
+    "manhattan": (_HananGrid, _manhattan),
+    "euclidean": (_VisibilityGraph, math.dist),
 }
 
 
@@ -268,12 +358,10 @@ def _shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Sequence[Rec
         return None
     if start == goal:
         return Path(0.0, (start,))
-    graph = build_graph([start, goal], workspace, obstacles)
-    try:
-        _, nodes = nx.bidirectional_dijkstra(graph, start, goal)
-    except nx.NetworkXNoPath:
+    found = build_graph([start, goal], workspace, obstacles).search({start: 0.0}, [goal])
+    if goal not in found:
         return None
-    points = _bends_only(nodes)
+    points = _bends_only(found[goal][1])
     return Path(math.fsum(distance(a, b) for a, b in zip(points, points[1:])), points)
 
 
