@@ -4,8 +4,8 @@ A child per run means a solver that hangs or crashes costs one row, not the harn
 enforces a wall-clock timeout a little above the planner's own time limit. Runs are sequential,
 because solves running side by side on a small machine would distort each other's timings.
 
-``python -m itmp_cli.bench --one FAMILY SIZE SOLVER FORMULATION TIME_LIMIT`` is the child: it plans
-the instance and prints one JSON line.
+``python -m itmp_cli.bench --one FAMILY SIZE SOLVER FORMULATION TIME_LIMIT [--always-solve]`` is the
+child: it plans the instance and prints one JSON line.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ TIMEOUT_SLACK_S = 20.0
 
 COLUMNS = (
     "family", "size", "instance", "solver", "formulation", "status", "objective", "bound", "matches_bound",
-    "optimality", "horizon", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "import_ms", "ratio", "message",
+    "optimality", "horizon", "solver_used", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "import_ms", "ratio", "message",
 )
 """The report's columns, in order (docs/benchmarks.md describes each)."""
 REFERENCE = "z3-direct"
@@ -85,6 +85,8 @@ class Config:
     formulations: list[str]
     time_limit: float
     baseline: str
+    always_solve: bool = False
+    """Call the solver in every run, also where the exact-geometry plan meets the bound."""
 
 
 def configure(
@@ -96,6 +98,7 @@ def configure(
     time_limit: float | None,
     baseline: str,
     warn: Callable[[str], None],
+    always_solve: bool = False,
 ) -> Config:
     """Merge explicit choices over a preset; names are checked here, before any run starts."""
     from .backends import get_backend
@@ -131,7 +134,7 @@ def configure(
     if baseline_name not in usable:
         raise InputError(f"the baseline solver '{baseline}' must be one of the solvers run: {', '.join(usable)}")
     limit = preset.time_limit if time_limit is None else time_limit
-    return Config(instances, usable, chosen_formulations, limit, baseline_name)
+    return Config(instances, usable, chosen_formulations, limit, baseline_name, always_solve)
 
 
 # --------------------------------------------------------------------------- one run, in the child
@@ -160,7 +163,7 @@ def run_reference(family: str, size: int, time_limit: float) -> dict[str, Any]:
             "total_ms": round(result.build_ms + result.solve_ms, 1), "import_ms": 0.0}
 
 
-def run_one(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
+def run_one(family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False) -> dict[str, Any]:
     """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
     if solver == REFERENCE:
         return run_reference(family, size, time_limit)
@@ -173,7 +176,8 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     scenario = generate(family, size)
     mission = ast.Mission(parse_formula(scenario.mission, f"{scenario.name}.ltl"), f"{scenario.name}.ltl")
     world = World.model_validate(scenario.world)
-    request = Request(objective="manhattan", max_horizon=MAX_HORIZON, solver=solver, time_limit=time_limit, formulation=formulation)
+    request = Request(objective="manhattan", max_horizon=MAX_HORIZON, solver=solver, time_limit=time_limit,
+                      formulation=formulation, always_solve=always_solve)
     row: dict[str, Any] = {"status": None, "message": ""}
     planner: Planner | None = None
     loading = time.perf_counter()
@@ -191,6 +195,7 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
             optimality=plan.optimality,
             matches_bound=None if plan.bound is None else plan.optimality == "global",
             horizon=plan.horizon,
+            solver_used=plan.solver_used,
         )
     except NoPlanError as e:
         row.update(status="no-plan", message=str(e).splitlines()[0])
@@ -213,8 +218,10 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
 def _child_main(argv: Sequence[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m itmp_cli.bench", description="Run one benchmark instance.")
     parser.add_argument("--one", nargs=5, required=True, metavar=("FAMILY", "SIZE", "SOLVER", "FORMULATION", "TIME_LIMIT"))
-    family, size, solver, formulation, limit = parser.parse_args(argv).one
-    row = run_one(family, int(size), solver, formulation, float(limit))
+    parser.add_argument("--always-solve", action="store_true")
+    arguments = parser.parse_args(argv)
+    family, size, solver, formulation, limit = arguments.one
+    row = run_one(family, int(size), solver, formulation, float(limit), arguments.always_solve)
     sys.stdout.write(json.dumps(row) + "\n")
     return 0
 
@@ -222,9 +229,10 @@ def _child_main(argv: Sequence[str]) -> int:
 # --------------------------------------------------------------------------- the harness, in the parent
 
 
-def run_isolated(family: str, size: int, solver: str, formulation: str, time_limit: float) -> dict[str, Any]:
+def run_isolated(family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False) -> dict[str, Any]:
     """One run in a fresh interpreter, killed with everything it started if it overruns its wall-clock timeout."""
     command = [sys.executable, "-m", "itmp_cli.bench", "--one", family, str(size), solver, formulation, repr(time_limit)]
+    command += ["--always-solve"] if always_solve else []
     timeout = time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S
     started = time.perf_counter()
     # A session of its own: CBC runs as a grandchild, and a timeout must not leave it running beside the next run.
@@ -280,7 +288,7 @@ def run_bench(config: Config, progress: Callable[[str], None]) -> list[dict[str,
         for formulation in config.formulations:
             for solver in solvers_for(family, size):
                 progress(f"[{len(rows) + 1}/{total}] {name} {solver} {formulation}")
-                measured = run_isolated(family, size, solver, formulation, config.time_limit)
+                measured = run_isolated(family, size, solver, formulation, config.time_limit, config.always_solve)
                 row = {column: None for column in COLUMNS}
                 row.update(measured, family=family, size=size, instance=name, solver=solver, formulation=formulation)
                 rows.append(row)
@@ -304,7 +312,9 @@ def render_table(rows: list[dict[str, Any]], config: Config) -> str:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"itmp bench: time limit {config.time_limit:g} s, ratio against {config.baseline}", title_justify="left")
+    title = f"itmp bench: time limit {config.time_limit:g} s, ratio against {config.baseline}"
+    title += ", solver called in every run" if config.always_solve else ""
+    table = Table(title=title, title_justify="left")
     headings = ("family", "size", "solver", "formulation", "status", "objective", "binaries", "constraints",
                 "build ms", "solve ms", "total ms", "ratio")
     for heading in headings:
@@ -325,6 +335,7 @@ def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:
     suffix = path.suffix.lower()
     if suffix == ".json":
         settings = {"time_limit_s": config.time_limit, "baseline": config.baseline, "max_horizon": MAX_HORIZON,
+                    "always_solve": config.always_solve,
                     "timeout_s": config.time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S}
         return json.dumps({"settings": settings, "runs": rows}, indent=2) + "\n"
     if suffix == ".csv":

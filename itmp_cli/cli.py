@@ -116,6 +116,9 @@ def plan(
     ),
     solver: str = typer.Option("cbc", callback=_solver_name, help="Solver: cbc, highs, z3, or another one 'itmp solvers' lists."),
     time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
+    always_solve: bool = typer.Option(
+        False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
+    ),
     format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Optional[Path] = typer.Option(None, help="Write the model of the printed plan's horizon as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
@@ -134,7 +137,8 @@ def plan(
         if plot is not None:
             check_plot_path(plot)
         mission, w = _load(spec, world, quiet)
-        request = Request(objective, horizon, max_horizon, backend.name, time_limit, formulation=formulation, gap=gap)
+        request = Request(objective, horizon, max_horizon, backend.name, time_limit, formulation=formulation, gap=gap,
+                          always_solve=always_solve)
         show = not quiet and sys.stderr.isatty()
         with err.status("planning") if show else contextlib.nullcontext() as status:
             progress = (lambda msg: status.update(msg)) if show else None
@@ -216,6 +220,9 @@ def bench(
     baseline: str = typer.Option("cbc", help="Solver the ratio column compares against."),
     formulation: Optional[list[str]] = typer.Option(None, "--formulation", help="Formulation of docs/encoding.md, e.g. tight or slides (repeatable; default tight)."),
     time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds per run (default: the preset's)."),
+    always_solve: bool = typer.Option(
+        False, "--always-solve", help="Call the solver in every run, even where the exact-geometry plan meets the bound."
+    ),
     quick: bool = typer.Option(False, "--quick", help="The small preset, about a minute on 2 cores (the default)."),
     full: bool = typer.Option(False, "--full", help="The large preset, about 25 minutes on 2 cores."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Also write the report as FILE.csv or FILE.json (atomically)."),
@@ -234,7 +241,9 @@ def bench(
         except ValueError:
             raise InputError(f"--sizes needs comma-separated whole numbers, got '{sizes}'") from None
         say = (lambda _msg: None) if quiet else (lambda msg: err.print(msg, markup=False))
-        config = benchmarks.configure("full" if full else "quick", family, size_list, solver, formulation, time_limit, baseline, say)
+        config = benchmarks.configure(
+            "full" if full else "quick", family, size_list, solver, formulation, time_limit, baseline, say, always_solve
+        )
         if write_scenarios is not None:
             typer.echo("\n".join(str(p) for p in benchmarks.write_scenarios(config, write_scenarios)))
             return

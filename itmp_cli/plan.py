@@ -48,6 +48,8 @@ class Plan:
     objective_kind: str
     objective_value: float
     solver: str
+    solver_used: bool = True
+    """False when exact geometry proved the plan optimal and the solver was not needed."""
     build_ms: float = 0.0
     solve_ms: float = 0.0
     tasks: list[tuple[int, str]] = field(default_factory=list)
@@ -64,7 +66,7 @@ class Plan:
         return len(self.waypoints) - 1
 
     def to_json(self, timing: bool = True) -> dict[str, Any]:
-        solver: dict[str, Any] = {"name": self.solver}
+        solver: dict[str, Any] = {"name": self.solver, "used": self.solver_used}
         if timing:
             solver["build_ms"] = round(self.build_ms, 1)
             solver["solve_ms"] = round(self.solve_ms, 1)

@@ -58,6 +58,8 @@ class Request:
     formulation: str = "tight"
     gap: float = 0.001
     """Relative gap at which the Euclidean refinement stops."""
+    always_solve: bool = False
+    """Call the solver even when the exact-geometry plan already meets the lower bound."""
 
 
 @dataclass
@@ -89,6 +91,8 @@ class Planner:
         self.deadline = None if request.time_limit is None else time.monotonic() + request.time_limit
         self.build_ms = 0.0
         self.solve_ms = 0.0
+        self.solver_used = False
+        """Whether the back end was called at all (exact geometry can settle a plan without it)."""
         self.last: Attempt | None = None
         """The attempt solved last (the bench reports its model's size)."""
         self.chosen: Attempt | None = None
@@ -140,9 +144,13 @@ class Planner:
             else:
                 expr = encoding.motion if kind == "manhattan" else encoding.moving_steps()
                 encoding.model.minimise(expr)
-                if i == 0:
-                    self._accelerate(encoding, horizon, kind)
-                result = self._solve(encoding, optimise=True)
+                settled = self._settled_by_geometry(encoding) if i == 0 else None
+                if settled is not None:
+                    result = settled
+                else:
+                    if i == 0:
+                        self._accelerate(encoding, horizon, kind)
+                    result = self._solve(encoding, optimise=True)
             if not result.status.has_plan:
                 if results and result.status is Status.NO_SOLUTION:
                     # A limit in a later criterion: keep the plan of the earlier ones, unproven.
@@ -166,6 +174,23 @@ class Planner:
             final = Result(status, final.values, scores[0], sum(r.solve_ms for r in results))
         self.last = Attempt(encoding, final, tuple(scores), euclidean)
         return self.last
+
+    def _settled_by_geometry(self, encoding: Encoding) -> Result | None:
+        """The first plan itself, when Manhattan length is the whole objective and the plan meets the
+        exact lower bound: no plan of any horizon is shorter, so a solver would have nothing to search.
+
+        The plan is still checked against the whole mission before it is printed, like every plan.
+        """
+        if self.request.always_solve or self.kinds != ("manhattan",) or self.first is None:
+            return None
+        if len(self.first) > encoding.K + 1:
+            return None
+        encoding.start_plan = _padded(self.first, encoding.K)
+        values = encoding.start_from(encoding.start_plan)
+        if values is None:
+            return None
+        result = Result(Status.OPTIMAL, values, encoding.motion.value(values))
+        return result if self._meets_bound(result) else None
 
     def _accelerate(self, encoding: Encoding, horizon: int, kind: str) -> None:
         """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start."""
@@ -213,6 +238,7 @@ class Planner:
         the full model too, and an infeasible relaxation proves the full model infeasible.
         """
         solve_ms = 0.0
+        self.solver_used = True
         while True:
             result = self.backend.solve(encoding.model, time_limit=self._remaining(), optimise=optimise)
             self.solve_ms += result.solve_ms
@@ -293,6 +319,7 @@ class Planner:
             objective_kind=",".join(self.kinds),
             objective_value=found.scores[0],
             solver=self.backend.name,
+            solver_used=self.solver_used,
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,
             bound=self.bound if found.euclidean is None or len(self.kinds) > 1 else found.euclidean["bound"],

@@ -12,7 +12,8 @@ from conftest import run_itmp
 from itmp_cli import bench
 from itmp_cli.bench import COLUMNS, add_ratios
 
-TINY = ("--family", "seed", "--family", "passages", "--sizes", "1", "--solver", "cbc", "--solver", "highs", "--time-limit", "20")
+TINY = ("--family", "seed", "--family", "passages", "--sizes", "1", "--solver", "cbc", "--solver", "highs", "--time-limit", "20",
+        "--always-solve")
 
 
 @pytest.fixture(scope="module")
@@ -46,11 +47,17 @@ def test_csv_has_one_row_per_run_with_the_documented_columns(csv_run) -> None:
     for row in rows:
         assert row["status"] == "optimal" and row["matches_bound"] == "True"
         assert int(row["binaries"]) > 0 and int(row["constraints"]) > 0
-        assert float(row["total_ms"]) >= float(row["solve_ms"]) > 0
+        assert float(row["total_ms"]) >= float(row["solve_ms"]) > 0 and row["solver_used"] == "True"
         assert float(row["import_ms"]) >= 0  # measured apart: the solver library loads before the clock starts
         if row["solver"] == "cbc":
             assert float(row["ratio"]) == 1.0
     assert {r["objective"] for r in rows if r["instance"] == "seed"} == {"42500.0"}
+
+
+def test_without_always_solve_the_geometry_settles_the_seed() -> None:
+    row = bench.run_one("seed", 1, "cbc", "tight", 20.0)
+    assert row["status"] == "optimal" and row["matches_bound"] and row["solver_used"] is False
+    assert row["solve_ms"] == 0.0 and row["objective"] == 42500.0
 
 
 def test_plot_is_a_png(csv_run) -> None:

@@ -50,8 +50,8 @@ def _segments(world: World, a, b) -> int | None:
 
 def _optimum(world: World, spec: str, horizon: int, solver: str) -> dict:
     mission = ast.Mission(parse_formula(spec), "random.ltl")
-    plan = Planner(mission, world, Request(horizon=horizon, solver=solver)).plan()
-    assert plan.verified
+    plan = Planner(mission, world, Request(horizon=horizon, solver=solver, always_solve=True)).plan()
+    assert plan.verified and plan.solver_used
     return plan.to_json(timing=False)
 
 

@@ -22,10 +22,12 @@ def plan_for(text: str, world, **request) -> dict:
     return Planner(mission, world, Request(**request)).plan().to_json(timing=False)
 
 
-@pytest.mark.parametrize("solver", ["cbc", "highs"])
-def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str) -> None:
-    plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver)
+@pytest.mark.parametrize("solver, always_solve", [("cbc", True), ("highs", True), ("cbc", False)])
+def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str, always_solve: bool) -> None:
+    plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver, always_solve=always_solve)
     assert plan["status"] == "optimal"
+    # the exact-geometry first plan meets the bound: the solver runs only when asked to
+    assert plan["solver"] == {"name": solver, "used": always_solve}
     assert plan["objective"] == {"kind": "manhattan", "value": 42500.0, "values": {"manhattan": 42500.0}, "bound": 42500.0}
     assert plan["optimality"] == "global"  # the exact chain of shortest legs: no horizon does better
     assert plan["horizon"] == 8 and plan["verified"] is True
@@ -54,6 +56,16 @@ def test_feasible_and_waypoint_objectives(seed_world) -> None:
     moves = fewest["waypoints"]
     length = sum(abs(b["x"] - a["x"]) + abs(b["y"] - a["y"]) for a, b in zip(moves, moves[1:]))
     assert length == pytest.approx(42500.0)  # then the shortest such plan
+
+
+def test_geometry_settles_only_a_manhattan_objective_at_a_horizon_the_first_plan_fits(seed_world) -> None:
+    spec = SEED_SPEC.read_text()
+    padded = plan_for(spec, seed_world, horizon=10)
+    assert padded["solver"]["used"] is False and padded["optimality"] == "global" and padded["horizon"] == 10
+    assert [w["primitive"] for w in padded["waypoints"][-2:]] == ["Stay", "Stay"]
+    assert plan_for(spec, seed_world, objective="manhattan,waypoints")["solver"]["used"] is True
+    assert plan_for(spec, seed_world, objective="euclidean")["solver"]["used"] is True
+    assert plan_for(spec, seed_world, formulation="slides", time_limit=30)["solver"]["used"] is True  # no geometry
 
 
 def test_fixed_horizon_too_short_has_no_plan(seed_world) -> None:
@@ -112,7 +124,7 @@ def test_golden_table_and_determinism() -> None:
 
 
 def test_timing_only_when_asked() -> None:
-    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--format", "json", "--solver", "highs")
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--format", "json", "--solver", "highs", "--always-solve")
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)  # HiGHS's banner is kept off stdout
     assert data["solver"]["name"] == "highs" and data["solver"]["solve_ms"] > 0 and "build_ms" in data["solver"]

@@ -25,8 +25,9 @@ SOLVER_NAMES = ["cbc", "highs", "z3"]
 
 
 def plan_for(text: str, world, **request) -> dict:
+    """The plan as JSON; the solver runs even where the exact-geometry plan would settle the mission."""
     mission = ast.Mission(parse_formula(text), "test.ltl")
-    return Planner(mission, world, Request(**request)).plan().to_json(timing=False)
+    return Planner(mission, world, Request(**{"always_solve": True, **request})).plan().to_json(timing=False)
 
 
 # ---------------------------------------------------------------- the planner with each solver
@@ -263,7 +264,7 @@ def _outcome(mission: str, world, solver: str, **request) -> tuple[str, float | 
     from itmp_cli.spec import ast
 
     try:
-        plan = Planner(ast.Mission(parse_formula(mission)), world, Request(solver=solver, **request)).plan()
+        plan = Planner(ast.Mission(parse_formula(mission)), world, Request(solver=solver, always_solve=True, **request)).plan()
     except NoPlanError:
         return ("no plan", None)
     return (plan.status, round(plan.objective_value, 3))

@@ -56,7 +56,7 @@ def render_table(plan: dict[str, Any]) -> str:
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", plan["status"] + _optimality(plan)),
-        ("solver", plan["solver"]["name"]),
+        ("solver", plan["solver"]["name"] + ("" if plan["solver"].get("used", True) else " (not needed: the exact-geometry plan meets the bound)")),
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),
         ("tasks", ", ".join(f"{t['task']} @ {t['k']}" for t in plan["tasks"]) or "none"),
