@@ -2,9 +2,13 @@
 
 Binaries become Booleans. A constraint over binaries only becomes a pseudo-Boolean
 term, so Z3 reasons about it with its SAT core instead of through arithmetic;
-a Boolean enters a mixed linear expression as ``If(b, c, 0)``. Coefficients and
+a Boolean enters a mixed linear expression as ``(ite b c 0)``. Coefficients and
 bounds are exact rationals (the shortest decimal of each float), so an equality
 of the model holds exactly in Z3's answer.
+
+The model is written as SMT-LIB2 text and handed to Z3 in one call: building the
+same terms one by one through the Python API costs several times more than Z3's
+own parser (docs/encoding.md, "The Z3 lowering").
 """
 
 from __future__ import annotations
@@ -21,7 +25,8 @@ from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
 from .base import Result, Status, elapsed_ms
 
-_COMPARE = {
+_RELATION = {Sense.LE: "<=", Sense.GE: ">=", Sense.EQ: "="}
+_HOLDS = {
     Sense.LE: lambda a, b: a <= b,
     Sense.GE: lambda a, b: a >= b,
     Sense.EQ: lambda a, b: a == b,
@@ -30,92 +35,130 @@ _COMPARE = {
 
 def _exact(value: float) -> Fraction:
     """The rational the float was written as (0.1 is 1/10, not the nearest binary fraction)."""
-    return Fraction(repr(value))
+    return Fraction(int(value)) if float(value).is_integer() else Fraction(repr(value))
+
+
+def _number(c: Fraction) -> str:
+    """An SMT-LIB2 real literal of exactly ``c``."""
+    if c < 0:
+        return f"(- {_number(-c)})"
+    if c.denominator == 1:
+        return f"{c.numerator}.0"
+    return f"(/ {c.numerator}.0 {c.denominator}.0)"
 
 
 class Lowering:
-    """The Z3 terms for a model: one constant per variable and the assertions."""
+    """The SMT-LIB2 text of a model, and one Z3 constant per variable to read the answer with."""
 
     def __init__(self, model: Model):
+        self.model = model
+        # Z3 identifies constants by name: two model variables of one name must not merge. A quoted
+        # SMT-LIB symbol may hold any character but '|' and '\\' (obstacle names come from the user).
+        plain = {v: v.name.replace("|", "_").replace("\\", "_") for v in model.variables}
+        repeated = {n for n, count in Counter(plain.values()).items() if count > 1}
         self.bools: dict[Var, z3.BoolRef] = {}
         self.reals: dict[Var, z3.ArithRef] = {}
-        # Z3 identifies constants by name: two model variables of one name must not merge
-        repeated = {n for n, count in Counter(v.name for v in model.variables).items() if count > 1}
-        self.assertions: list[z3.BoolRef] = []
+        self.symbols: dict[Var, str] = {}
+        lines: list[str] = []
         for v in model.variables:
-            name = f"{v.name}#{v.index}" if v.name in repeated else v.name
+            name = f"{plain[v]}#{v.index}" if plain[v] in repeated else plain[v]
+            symbol = self.symbols[v] = f"|{name}|"
             if v.kind is VarKind.BINARY:
                 self.bools[v] = z3.Bool(name)
+                lines.append(f"(declare-const {symbol} Bool)")
             else:
-                x = self.reals[v] = z3.Real(name)
-                lo, hi = z3.RealVal(_exact(v.lo)), z3.RealVal(_exact(v.hi))
-                self.assertions.append(x == lo if v.lo == v.hi else z3.And(lo <= x, x <= hi))
-        self.assertions += [self.constraint(c) for c in model.constraints]
-        self.assertions += [z3.Implies(self.literal(i.literal), self.constraint(i.constraint)) for i in model.implications]
-        self.assertions += [self._clause(c.literals) for c in model.clauses]
+                self.reals[v] = z3.Real(name)
+                lo, hi = _number(_exact(v.lo)), _number(_exact(v.hi))
+                lines.append(f"(declare-const {symbol} Real)")
+                lines.append(f"(assert (= {symbol} {lo}))" if v.lo == v.hi else f"(assert (and (<= {lo} {symbol}) (<= {symbol} {hi})))")
+        lines += [f"(assert {self.constraint(c)})" for c in model.constraints]
+        lines += [f"(assert (=> {self.literal(i.literal)} {self.constraint(i.constraint)}))" for i in model.implications]
+        lines += [f"(assert {self._clause(c.literals)})" for c in model.clauses]
+        self.text = "\n".join(lines) + "\n"
 
-    def literal(self, lit: Literal) -> z3.BoolRef:
-        b = self.bools[lit.var]
-        return b if lit.positive else z3.Not(b)
+    def engine(self, optimise: bool) -> z3.Optimize | z3.Solver:
+        """A fresh Z3 engine holding the model: ``Optimize`` with the objective, or a plain ``Solver``."""
+        if not optimise:
+            solver = z3.Solver()
+            solver.from_string(self.text)
+            return solver
+        optimiser = z3.Optimize()
+        optimiser.from_string(self.text + self.objective_text())
+        return optimiser
 
-    def _clause(self, literals: tuple[Literal, ...]) -> z3.BoolRef:
+    def objective_text(self) -> str:
+        return f"(minimize {self.linear(self.model.objective)})\n" if self.model.objective.terms else ""
+
+    def literal(self, lit: Literal) -> str:
+        symbol = self.symbols[lit.var]
+        return symbol if lit.positive else f"(not {symbol})"
+
+    def _clause(self, literals: tuple[Literal, ...]) -> str:
         if not literals:
-            return z3.BoolVal(False)
-        return self.literal(literals[0]) if len(literals) == 1 else z3.Or([self.literal(lit) for lit in literals])
+            return "false"
+        return self.literal(literals[0]) if len(literals) == 1 else f"(or {' '.join(self.literal(lit) for lit in literals)})"
 
-    def _sum(self, terms: list[tuple[Var, Fraction]]) -> z3.ArithRef:
+    def _sum(self, terms: list[tuple[Var, Fraction]]) -> str:
         """``sum(c v)``; a Boolean counts as 0 or 1."""
-        return z3.Sum([self._term(v, c) for v, c in terms] or [z3.RealVal(0)])
+        parts = [self._term(v, c) for v, c in terms]
+        if not parts:
+            return "0.0"
+        return parts[0] if len(parts) == 1 else f"(+ {' '.join(parts)})"
 
-    def _term(self, v: Var, c: Fraction) -> z3.ArithRef:
+    def _term(self, v: Var, c: Fraction) -> str:
+        symbol = self.symbols[v]
         if v in self.bools:
-            return z3.If(self.bools[v], z3.RealVal(c), z3.RealVal(0))
-        return self.reals[v] if c == 1 else z3.RealVal(c) * self.reals[v]
+            return f"(ite {symbol} {_number(c)} 0.0)"
+        return symbol if c == 1 else f"(* {_number(c)} {symbol})"
 
-    def linear(self, expr: LinExpr) -> z3.ArithRef:
-        return self._sum([(v, _exact(c)) for v, c in expr.terms]) + z3.RealVal(_exact(expr.const))
+    def linear(self, expr: LinExpr) -> str:
+        terms = [(v, _exact(c)) for v, c in expr.terms]
+        const = _exact(expr.const)
+        return self._sum(terms) if const == 0 else f"(+ {self._sum(terms)} {_number(const)})"
 
-    def constraint(self, con: Constraint) -> z3.BoolRef:
+    def constraint(self, con: Constraint) -> str:
         terms = [(v, _exact(c)) for v, c in con.expr.terms]
         if terms and all(v in self.bools and c.denominator == 1 for v, c in terms):
             return self._pseudo_boolean(terms, -_exact(con.expr.const), con.sense)
-        return _COMPARE[con.sense](self._sum(terms), z3.RealVal(-_exact(con.expr.const)))
+        return f"({_RELATION[con.sense]} {self._sum(terms)} {_number(-_exact(con.expr.const))})"
 
-    def _pseudo_boolean(self, terms: list[tuple[Var, Fraction]], rhs: Fraction, sense: Sense) -> z3.BoolRef:
+    def _pseudo_boolean(self, terms: list[tuple[Var, Fraction]], rhs: Fraction, sense: Sense) -> str:
         """``sum(c b) (sense) rhs`` over Booleans with integral c, as positive weights on literals.
 
         A negative ``c b`` is rewritten ``c + |c| (not b)``, which moves ``c`` to the right-hand side.
         """
-        weighted: list[tuple[z3.BoolRef, int]] = []
+        weighted: list[tuple[str, int]] = []
         for v, c in terms:
-            b = self.bools[v]
+            symbol = self.symbols[v]
             if c > 0:
-                weighted.append((b, int(c)))
+                weighted.append((symbol, int(c)))
             else:
-                weighted.append((z3.Not(b), int(-c)))
+                weighted.append((f"(not {symbol})", int(-c)))
                 rhs -= c
         if sense is Sense.LE:
             bound = math.floor(rhs)
         elif sense is Sense.GE:
             bound = math.ceil(rhs)
         elif rhs.denominator != 1:
-            return z3.BoolVal(False)
+            return "false"
         else:
             bound = int(rhs)
-        holds = _COMPARE[sense]
+        holds = _HOLDS[sense]
         if len(weighted) == 1:  # a single literal: true, false, it, or its negation
             lit, w = weighted[0]
             when_true, when_false = holds(w, bound), holds(0, bound)
             if when_true == when_false:
-                return z3.BoolVal(when_true)
-            return lit if when_true else z3.Not(lit)
+                return "true" if when_true else "false"
+            return lit if when_true else f"(not {lit})"
         if len(weighted) == 2 and sense is Sense.EQ and weighted[0][1] == weighted[1][1] == bound:
-            return z3.Xor(weighted[0][0], weighted[1][0])  # exactly one: ``a = b`` once normalised
-        if sense is Sense.LE:
-            return z3.PbLe(weighted, bound)
-        if sense is Sense.GE:
-            return z3.PbGe(weighted, bound)
-        return z3.PbEq(weighted, bound)
+            return f"(xor {weighted[0][0]} {weighted[1][0]})"  # exactly one: ``a = b`` once normalised
+        if bound < 0 and sense is not Sense.GE:
+            return "false"  # nothing weighs less than zero (Z3's pseudo-Boolean bounds are natural numbers)
+        if bound <= 0 and sense is Sense.GE:
+            return "true"
+        kind = {Sense.LE: "pble", Sense.GE: "pbge", Sense.EQ: "pbeq"}[sense]
+        weights = " ".join(str(w) for _, w in weighted)
+        return f"((_ {kind} {bound} {weights}) {' '.join(lit for lit, _ in weighted)})"
 
     def values(self, answer: z3.ModelRef) -> dict[Var, float]:
         """Every model variable's value in ``answer``; Booleans as 0.0/1.0, reals rounded from exact rationals."""
@@ -127,7 +170,8 @@ class Lowering:
         return out
 
     def satisfied_by(self, answer: z3.ModelRef) -> bool:
-        return all(z3.is_true(answer.eval(a, model_completion=True)) for a in self.assertions)
+        assertions = z3.parse_smt2_string(self.text)
+        return all(z3.is_true(answer.eval(a, model_completion=True)) for a in assertions)
 
 
 def status_for(answer: z3.CheckSatResult, optimise: bool, has_model: bool) -> Status:
@@ -152,12 +196,7 @@ class SmtBackend:
         started = time.perf_counter()
         try:
             lowering = Lowering(model)
-            engine: z3.Optimize | z3.Solver
-            if optimise:
-                engine = self._optimiser(lowering, model)
-            else:
-                engine = z3.Solver()
-                engine.add(lowering.assertions)
+            engine = lowering.engine(optimise)
             started = time.perf_counter()  # like the MILP back end: the solver's time, not the lowering's
             if time_limit is not None:
                 engine.set(timeout=max(1, round(time_limit * 1000)))
@@ -167,7 +206,7 @@ class SmtBackend:
                 if not lowering.satisfied_by(found):
                     found = None  # a partial assignment from an interrupted search is no plan
                 elif optimise:
-                    found = self._polished(lowering, model, found)
+                    found = self._polished(lowering, found)
             status = status_for(answer, optimise, found is not None)
             if not status.has_plan or found is None:
                 reason = engine.reason_unknown() if answer == z3.unknown else ""
@@ -178,14 +217,6 @@ class SmtBackend:
         return Result(status, values, model.objective.value(values), elapsed_ms(started))
 
     @staticmethod
-    def _optimiser(lowering: Lowering, model: Model) -> z3.Optimize:
-        engine = z3.Optimize()
-        engine.add(lowering.assertions)
-        if model.objective.terms:
-            engine.minimize(lowering.linear(model.objective))
-        return engine
-
-    @staticmethod
     def _model(engine: z3.Optimize | z3.Solver) -> z3.ModelRef | None:
         """The model Z3 holds, if any (after a limit the optimiser keeps its best one so far)."""
         try:
@@ -193,13 +224,13 @@ class SmtBackend:
         except z3.Z3Exception:
             return None
 
-    def _polished(self, lowering: Lowering, model: Model, found: z3.ModelRef) -> z3.ModelRef:
+    def _polished(self, lowering: Lowering, found: z3.ModelRef) -> z3.ModelRef:
         """The best continuous values for the Booleans of an interrupted search's model.
 
         Its auxiliaries (``d >= |dx|``) may be loose, and the plan's objective would then exceed
         its waypoints' length; with the Booleans fixed, what is left is a linear program.
         """
-        engine = self._optimiser(lowering, model)
+        engine = lowering.engine(optimise=True)
         engine.add([b == found.eval(b, model_completion=True) for b in lowering.bools.values()])
         return engine.model() if engine.check() == z3.sat else found
 
@@ -207,6 +238,6 @@ class SmtBackend:
         """SMT-LIB2 with the objective as ``(minimize ...)``, runnable by ``z3 FILE.smt2``."""
         if Path(path).suffix.lower() not in self.export_suffixes:
             raise InputError(f"the z3 back end exports SMT-LIB2 only: use a .smt2 file name, got '{path}'")
-        text = self._optimiser(Lowering(model), model).sexpr()
-        Path(path).write_text(text, encoding="utf-8")
+        lowering = Lowering(model)
+        Path(path).write_text(lowering.text + lowering.objective_text() + "(check-sat)\n(get-objectives)\n", encoding="utf-8")
 
