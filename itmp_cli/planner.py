@@ -127,8 +127,13 @@ class Planner:
         self.build_ms += (time.perf_counter() - started) * 1000
         return encoding
 
-    def attempt(self, horizon: int) -> Attempt:
-        """Build and solve one horizon: each objective of the sequence in turn, the earlier ones held fixed."""
+    def attempt(self, horizon: int, beat: float | None = None) -> Attempt:
+        """Build and solve one horizon: each objective of the sequence in turn, the earlier ones held fixed.
+
+        With ``beat``, only plans whose first criterion is better than it are wanted: the horizon
+        search asks a larger horizon for an improvement, and "none" is an answer the solver can prove
+        by pruning against the cutoff rather than by finding the old optimum again.
+        """
         self.progress(f"horizon {horizon}: solving")
         encoding = self.encode(horizon)
         if self.kinds == ("feasible",):
@@ -149,7 +154,7 @@ class Planner:
                     result = settled
                 else:
                     if i == 0:
-                        self._accelerate(encoding, horizon, kind)
+                        self._accelerate(encoding, horizon, kind, beat)
                     result = self._solve(encoding, optimise=True)
             if not result.status.has_plan:
                 if results and result.status is Status.NO_SOLUTION:
@@ -192,16 +197,23 @@ class Planner:
         result = Result(Status.OPTIMAL, values, encoding.motion.value(values))
         return result if self._meets_bound(result) else None
 
-    def _accelerate(self, encoding: Encoding, horizon: int, kind: str) -> None:
-        """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start."""
+    def _accelerate(self, encoding: Encoding, horizon: int, kind: str, beat: float | None = None) -> None:
+        """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start;
+        or, with ``beat``, the cutoff row that asks for a strictly better plan (no start meets it)."""
         if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
             encoding.model.add(ge(encoding.motion, self.bound))
+        if beat is not None:
+            # strictly better for a single criterion; for a sequence, a tie may still win on a later one
+            margin = IMPROVEMENT * max(1.0, abs(beat))
+            expr = encoding.motion if kind == "manhattan" else encoding.moving_steps()
+            encoding.model.add(le(expr, beat - margin if len(self.kinds) == 1 else beat + margin))
         if self.first is not None and len(self.first) <= horizon + 1:
             if encoding.formulation == "tight":
                 for name in _obstacles_between_tasks(self.first, encoding.obstacles):
                     encoding.add_obstacle(name)
-            encoding.start_plan = _padded(self.first, horizon)
-            encoding.model.start = encoding.start_from(encoding.start_plan)
+            if beat is None:  # the first plan does not meet a cutoff below it
+                encoding.start_plan = _padded(self.first, horizon)
+                encoding.model.start = encoding.start_from(encoding.start_plan)
 
     def _euclidean(self, encoding: Encoding) -> tuple[Result, dict[str, float]]:
         """Minimise the polygonal lower approximation, cutting along the plan's own directions, until the
@@ -270,7 +282,7 @@ class Planner:
             # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
             lowest = len(self.first) - 1
         for horizon in range(lowest, self.max_horizon + 1):
-            current = self.attempt(horizon)
+            current = self.attempt(horizon, None if best is None else best.scores[0])
             status = current.result.status
             if status is Status.INFEASIBLE:
                 if best is not None:

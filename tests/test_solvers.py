@@ -50,6 +50,15 @@ def test_every_solver_finds_the_hand_computed_optimum(seed_world, solver: str, m
     assert plan["horizon"] == horizon
 
 
+@pytest.mark.parametrize("solver", SOLVER_NAMES)
+def test_a_larger_horizon_asked_to_beat_the_optimum_has_no_plan(seed_world, solver: str) -> None:
+    # 42500 is the seed's global optimum: horizon 9 has plans as short, none shorter
+    planner = Planner(ast.Mission(parse_formula(SEED_SPEC.read_text())), seed_world, Request(solver=solver, always_solve=True))
+    assert planner.attempt(9, beat=42500.0).result.status is Status.INFEASIBLE
+    looser = planner.attempt(9, beat=42600.0).result
+    assert looser.status is Status.OPTIMAL and looser.objective == pytest.approx(42500.0)
+
+
 def test_z3_any_plan_objective_is_feasible_and_verified(seed_world) -> None:
     plan = plan_for(SEED_SPEC.read_text(), seed_world, solver="z3", objective="feasible")
     assert plan["status"] == "feasible" and plan["verified"] is True and plan["optimality"] is None
