@@ -11,7 +11,7 @@ from .backends import Result, Status, get_backend
 from .diagnose import infeasibility_reasons
 from .errors import InputError, NoPlanError, SolverError, VerificationError
 from .bounds import chain_stages, stages_cost
-from .model.core import ge, le
+from .model.core import LinExpr, ge, le
 from .model.encoder import FORMULATIONS, Encoding
 from .firstplan import geometric_plan
 from .geometry import side_rule_holds
@@ -154,7 +154,7 @@ class Planner:
                     result = settled
                 else:
                     if i == 0:
-                        self._accelerate(encoding, horizon, kind, beat)
+                        self._accelerate(encoding, horizon, kind, expr, beat)
                     result = self._solve(encoding, optimise=True)
             if not result.status.has_plan:
                 if results and result.status is Status.NO_SOLUTION:
@@ -190,14 +190,13 @@ class Planner:
             return None
         if len(self.first) > encoding.K + 1:
             return None
-        encoding.start_plan = _padded(self.first, encoding.K)
-        values = encoding.start_from(encoding.start_plan)
+        values = encoding.start_from(_padded(self.first, encoding.K))
         if values is None:
             return None
         result = Result(Status.OPTIMAL, values, encoding.motion.value(values))
         return result if self._meets_bound(result) else None
 
-    def _accelerate(self, encoding: Encoding, horizon: int, kind: str, beat: float | None = None) -> None:
+    def _accelerate(self, encoding: Encoding, horizon: int, kind: str, expr: LinExpr, beat: float | None) -> None:
         """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start;
         or, with ``beat``, the cutoff row that asks for a strictly better plan (no start meets it)."""
         if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
@@ -205,7 +204,6 @@ class Planner:
         if beat is not None:
             # strictly better for a single criterion; for a sequence, a tie may still win on a later one
             margin = IMPROVEMENT * max(1.0, abs(beat))
-            expr = encoding.motion if kind == "manhattan" else encoding.moving_steps()
             encoding.model.add(le(expr, beat - margin if len(self.kinds) == 1 else beat + margin))
         if self.first is not None and len(self.first) <= horizon + 1:
             if encoding.formulation == "tight":

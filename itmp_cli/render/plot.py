@@ -111,7 +111,7 @@ def _title(plan: dict[str, Any], extra: str) -> str:
     parts = [
         f"{objective['kind']} = {format_number(objective['value'])}",
         status,
-        f"solver {plan['solver']['name']}",
+        f"solver {plan['solver']['name']}" + ("" if plan["solver"].get("used", True) else " (not needed)"),
         f"horizon {plan['horizon']}",
     ]
     return "  ·  ".join(parts + ([extra] if extra else []))
