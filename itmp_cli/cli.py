@@ -154,6 +154,11 @@ def plan(
         _emit(FORMATS[format.value](data), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
+        limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
+        if result.status == "feasible" and objective != "feasible" and limited and not quiet:
+            err.print(f"warning: the time limit stopped {backend.name} before it proved this plan optimal; another "
+                      "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)",
+                      markup=False)
 
 
 @app.command()

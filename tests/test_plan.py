@@ -253,3 +253,15 @@ def test_byte_order_mark_is_ignored(tmp_path: Path) -> None:
     spec.write_bytes(b"\xef\xbb\xbfF GoHome\n")
     done = run_itmp("check", spec)
     assert done.returncode == 0 and done.stdout == "F GoHome\n"
+
+
+def test_a_plan_the_time_limit_left_unproven_gets_a_warning_on_stderr(tmp_path: Path) -> None:
+    # pickdrop-2: CBC holds the first plan at once but cannot prove it within a few seconds
+    written = run_itmp("bench", "--family", "pickdrop", "--sizes", "2", "--write-scenarios", str(tmp_path))
+    spec, world = written.stdout.split()
+    done = run_itmp("plan", spec, world, "--time-limit", "2", "--format", "json")
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["status"] == "feasible"
+    assert "warning: the time limit stopped cbc before it proved this plan optimal" in done.stderr
+    quiet = run_itmp("plan", spec, world, "--time-limit", "2", "--format", "json", "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr == ""
