@@ -145,7 +145,7 @@ def plan(
             planner = Planner(mission, w, request, progress)
             result = planner.plan()
         if export_model is not None and planner.chosen is not None:
-            model = planner.chosen.encoding.model
+            model = planner.model_to_export()
             try:
                 write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
             except OSError as e:

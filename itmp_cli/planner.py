@@ -11,7 +11,7 @@ from .backends import Result, Status, get_backend
 from .diagnose import infeasibility_reasons
 from .errors import InputError, NoPlanError, SolverError, VerificationError
 from .bounds import chain_stages, stages_cost
-from .model.core import LinExpr, ge, le
+from .model.core import LinExpr, Model, ge, le
 from .model.encoder import FORMULATIONS, Encoding
 from .firstplan import geometric_plan
 from .geometry import side_rule_holds
@@ -72,6 +72,8 @@ class Attempt:
     """The value of each objective of the sequence, for lexicographic comparison."""
     euclidean: dict[str, float] | None = None
     """For a Euclidean objective: the proven lower bound, the relative gap and the number of rounds."""
+    settled: bool = False
+    """The exact-geometry first plan was taken as it is, without a solve."""
 
 
 class Planner:
@@ -140,6 +142,10 @@ class Planner:
             result = self._solve(encoding, optimise=False)
             self.last = Attempt(encoding, result, (0.0,))
             return self.last
+        geometric = self._settled_by_geometry(encoding)
+        if geometric is not None:
+            self.last = Attempt(encoding, geometric, (float(geometric.objective),), settled=True)
+            return self.last
         results: list[Result] = []
         scores: list[float] = []
         euclidean = None
@@ -149,13 +155,9 @@ class Planner:
             else:
                 expr = encoding.motion if kind == "manhattan" else encoding.moving_steps()
                 encoding.model.minimise(expr)
-                settled = self._settled_by_geometry(encoding) if i == 0 else None
-                if settled is not None:
-                    result = settled
-                else:
-                    if i == 0:
-                        self._accelerate(encoding, horizon, kind, expr, beat)
-                    result = self._solve(encoding, optimise=True)
+                if i == 0:
+                    self._accelerate(encoding, horizon, kind, expr, beat)
+                result = self._solve(encoding, optimise=True)
             if not result.status.has_plan:
                 if results and result.status is Status.NO_SOLUTION:
                     # A limit in a later criterion: keep the plan of the earlier ones, unproven.
@@ -196,15 +198,32 @@ class Planner:
         result = Result(Status.OPTIMAL, values, encoding.motion.value(values))
         return result if self._meets_bound(result) else None
 
+    def model_to_export(self) -> Model:
+        """The printed plan's model as a solver gets it. Where the geometry settled the plan, the model
+        was never completed for a solver: the objective, the bound cut, every obstacle and the plan as
+        start are added now, so that the exported model's optimum is the printed plan's length."""
+        if self.chosen is None:
+            raise ValueError("plan() has not chosen a plan yet")
+        encoding = self.chosen.encoding
+        if self.chosen.settled:
+            encoding.model.minimise(encoding.motion)
+            self._accelerate(encoding, encoding.K, "manhattan", encoding.motion, None)
+            for name in encoding.obstacles:
+                encoding.add_obstacle(name)
+            encoding.model.start = encoding.start_from(encoding.start_plan)
+        return encoding.model
+
     def _accelerate(self, encoding: Encoding, horizon: int, kind: str, expr: LinExpr, beat: float | None) -> None:
         """Exact geometry: the lower-bound cut on the Manhattan length, and the first plan as a start;
         or, with ``beat``, the cutoff row that asks for a strictly better plan (no start meets it)."""
         if kind == "manhattan" and self.bound is not None:  # valid at every horizon; the solver may stop there
             encoding.model.add(ge(encoding.motion, self.bound))
         if beat is not None:
-            # strictly better for a single criterion; for a sequence, a tie may still win on a later one
+            # strictly better for a single criterion; for a sequence, a tie may still win on a later one.
+            # Half the margin _improves asks for: an answer on the cutoff within the solver's tolerance
+            # is then a tie, and the smaller horizon keeps it.
             margin = IMPROVEMENT * max(1.0, abs(beat))
-            encoding.model.add(le(expr, beat - margin if len(self.kinds) == 1 else beat + margin))
+            encoding.model.add(le(expr, beat - margin / 2 if len(self.kinds) == 1 else beat + margin))
         if self.first is not None and len(self.first) <= horizon + 1:
             if encoding.formulation == "tight":
                 for name in _obstacles_between_tasks(self.first, encoding.obstacles):

@@ -265,3 +265,16 @@ def test_a_plan_the_time_limit_left_unproven_gets_a_warning_on_stderr(tmp_path: 
     assert "warning: the time limit stopped cbc before it proved this plan optimal" in done.stderr
     quiet = run_itmp("plan", spec, world, "--time-limit", "2", "--format", "json", "--quiet")
     assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+def test_an_exported_model_of_a_settled_plan_is_complete(tmp_path: Path) -> None:
+    # no solver ran, but the file holds every obstacle and the bound: a solver finds the printed length
+    import pulp
+
+    mps = tmp_path / "model.mps"
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "-f", "json", "--export-model", mps)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["solver"]["used"] is False
+    _, problem = pulp.LpProblem.fromMPS(str(mps))
+    problem.solve(pulp.HiGHS(msg=False))
+    assert pulp.value(problem.objective) == pytest.approx(42500.0)

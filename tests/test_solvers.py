@@ -294,6 +294,32 @@ def test_lazy_obstacles_give_every_solver_the_same_answer() -> None:
         assert len(answers) == 1, answers
 
 
+@pytest.mark.parametrize("name", ["a|b", "a\\b", "a\x00b", "a b\n(c)", "x_y"])
+def test_any_obstacle_name_lowers_to_z3(name: str) -> None:
+    from itmp_cli.world import World
+
+    world = World.model_validate({
+        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
+        "obstacles": [{"name": name, "x": [5, 6], "y": [0, 15]}, {"name": "x|y", "x": [10, 11], "y": [5, 20]}],
+        "locations": {"goal": [18, 2]},
+    })
+    answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "z3")}
+    assert answers == {("optimal", 47.0)}, answers
+
+
+def test_a_tie_at_a_larger_horizon_keeps_the_smaller_one() -> None:
+    # Regression: HiGHS met the cutoff "better than 94" within its tolerance, 1e-4 inside an obstacle,
+    # and the search took horizon 5 for a plan no shorter than horizon 4's.
+    from itmp_cli.world import World
+
+    world = World.model_validate({
+        "workspace": {"x": [0, 100], "y": [0, 100]}, "robot": {"start": [49, 23], "size": 2},
+        "obstacles": [{"name": "o0", "x": [10, 34], "y": [35, 69]}, {"name": "o1", "x": [59, 93], "y": [78, 111]}],
+    })
+    plan = plan_for("F (GoTo(42, 51) & F GoTo(7, 41))", world, solver="highs")
+    assert plan["objective"]["value"] == pytest.approx(94.0) and plan["horizon"] == 4
+
+
 def test_obstacle_names_that_pulp_would_merge_stay_apart() -> None:
     from itmp_cli.world import World
 

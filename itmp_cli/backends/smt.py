@@ -47,14 +47,19 @@ def _number(c: Fraction) -> str:
     return f"(/ {c.numerator}.0 {c.denominator}.0)"
 
 
+def _symbol_text(name: str) -> str:
+    """``name`` with the characters a quoted SMT-LIB symbol cannot hold, and other control characters, as '_'."""
+    return "".join("_" if c in "|\\" or ord(c) < 32 or ord(c) == 127 else c for c in name)
+
+
 class Lowering:
     """The SMT-LIB2 text of a model, and one Z3 constant per variable to read the answer with."""
 
     def __init__(self, model: Model):
         self.model = model
         # Z3 identifies constants by name: two model variables of one name must not merge. A quoted
-        # SMT-LIB symbol may hold any character but '|' and '\\' (obstacle names come from the user).
-        plain = {v: v.name.replace("|", "_").replace("\\", "_") for v in model.variables}
+        # SMT-LIB symbol may hold any character but '|', '\\' and NUL (obstacle names come from the user).
+        plain = {v: _symbol_text(v.name) for v in model.variables}
         repeated = {n for n, count in Counter(plain.values()).items() if count > 1}
         self.bools: dict[Var, z3.BoolRef] = {}
         self.reals: dict[Var, z3.ArithRef] = {}
