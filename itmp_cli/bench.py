@@ -350,7 +350,7 @@ def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:
 def require_matplotlib() -> None:
     """Fail before an hour of runs, not after, when --plot cannot be honoured."""
     if importlib.util.find_spec("matplotlib") is None:
-        raise InputError("--plot needs matplotlib; install it with: pip install 'itmp[plot]'")
+        raise InputError("--plot needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)")
 
 
 def plot(rows: list[dict[str, Any]], path: Path) -> None:

@@ -30,7 +30,7 @@ from .world import World, load_world
 
 app = typer.Typer(
     add_completion=False,
-    rich_markup_mode=None,  # help texts hold literal brackets such as itmp[plot]
+    rich_markup_mode=None,  # help texts hold literal brackets such as [default: ...]
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="Optimized integrated task and motion planning: CLTLB(D) missions to optimal waypoint plans.",
@@ -123,7 +123,7 @@ def plan(
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Optional[Path] = typer.Option(None, help="Write the model of the printed plan's horizon as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
     plot: Optional[Path] = typer.Option(
-        None, "--plot", metavar="FILE.png|FILE.svg", help="Also draw the plan as a PNG or SVG picture (needs itmp[plot])."
+        None, "--plot", metavar="FILE.png|FILE.svg", help="Also draw the plan as a PNG or SVG picture (needs matplotlib: the plot extra)."
     ),
     no_timing: bool = typer.Option(False, "--no-timing", help="Leave out build and solve times."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
@@ -159,6 +159,9 @@ def plan(
             err.print(f"warning: the time limit stopped {backend.name} before it proved this plan optimal; another "
                       "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)",
                       markup=False)
+        elif planner.search_cut_short is not None and not quiet:
+            err.print(f"warning: the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
+                      "horizon may still hold a better plan (optimality: horizon means this horizon only)", markup=False)
 
 
 @app.command()
@@ -193,7 +196,7 @@ def verify(
             raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
         violations = verify_plan(mission.formula, w, data)
         if violations:
-            raise VerificationError(f"{plan_file}: the plan is invalid", [f"k={v.k}: {v.message}" for v in violations])
+            raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
         typer.echo(f"{plan_file}: valid")
 
 

@@ -95,6 +95,8 @@ class Planner:
         self.solve_ms = 0.0
         self.solver_used = False
         """Whether the back end was called at all (exact geometry can settle a plan without it)."""
+        self.search_cut_short: int | None = None
+        """The horizon at which the time limit stopped the search for a better plan, if it did."""
         self.last: Attempt | None = None
         """The attempt solved last (the bench reports its model's size)."""
         self.chosen: Attempt | None = None
@@ -307,9 +309,12 @@ class Planner:
                 continue
             if not status.has_plan:  # a limit was reached
                 if best is not None:
+                    self.search_cut_short = horizon
                     break
                 self._raise_for(current.result, horizon)
             if best is not None and not _improves(current.scores, best.scores):
+                if status is not Status.OPTIMAL and self.deadline is not None:  # a limit left this horizon unproven
+                    self.search_cut_short = horizon
                 break
             best = current
             if self.kinds == ("feasible",) or self._meets_bound(current.result):
@@ -361,7 +366,7 @@ class Planner:
         if violations:
             raise VerificationError(
                 "internal error: the solver's plan failed the independent check (please report this)",
-                [f"k={v.k}: {v.message}" for v in violations],
+                [str(v) for v in violations],
             )
         plan.verified = True
         return plan

@@ -32,6 +32,9 @@ class Violation:
     kind: str  # workspace, collision, primitive, object, spec, objective, format
     message: str
 
+    def __str__(self) -> str:
+        return f"{'plan' if self.k < 0 else f'k={self.k}'}: {self.message}"
+
 
 class PlanFormatError(ValueError):
     """The plan dict does not have the shape of docs/output.md, so nothing else can be checked."""
@@ -149,7 +152,8 @@ def _read_trace(plan: Any) -> _Trace:
     values = {kind: _number(v, -1, f"objective.values.{kind}") for kind, v in raw_values.items()}
     values.setdefault(kinds[0], value)
     if values[kinds[0]] != value:
-        raise PlanFormatError(-1, "objective.value must be the value of the first criterion")
+        raise PlanFormatError(-1, f"objective.value must be the value of the first criterion, "
+                                  f"{format_number(values[kinds[0]])} in objective.values")
     return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value, values)
 
 

@@ -268,7 +268,8 @@ def parse_world(text: str, path: str = "<world>") -> World:
     try:
         return World.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
+        # an unknown key first: a misspelt one also makes the field it meant "required"
+        err = next((x for x in e.errors() if x["type"] == "extra_forbidden"), e.errors()[0])
         loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
         problem = (err.get("ctx") or {}).get("error")
         if isinstance(problem, FieldProblem):

@@ -278,3 +278,32 @@ def test_an_exported_model_of_a_settled_plan_is_complete(tmp_path: Path) -> None
     _, problem = pulp.LpProblem.fromMPS(str(mps))
     problem.solve(pulp.HiGHS(msg=False))
     assert pulp.value(problem.objective) == pytest.approx(42500.0)
+
+
+def test_a_search_the_time_limit_cut_short_says_so(seed_world) -> None:
+    # no task chain, so no bound: after the plan at horizon 1 the search asks horizon 2 for a better one,
+    # and here the "solver" runs out of time there
+    from itmp_cli.backends import Result, Status
+
+    planner = Planner(ast.Mission(parse_formula("F (x >= -3000 & y >= -1000)")), seed_world, Request(time_limit=30))
+    real, calls = planner.backend.solve, []
+
+    def limited(model, **options):
+        calls.append(model)
+        return real(model, **options) if len(calls) == 1 else Result(Status.NO_SOLUTION)
+
+    planner.backend.solve = limited
+    plan = planner.plan()
+    assert plan.status == "optimal" and plan.optimality == "horizon" and plan.horizon == 1
+    assert planner.search_cut_short == 2
+
+
+def test_verify_names_whole_plan_problems_as_such(tmp_path: Path, seed_json: str) -> None:
+    edited = json.loads(seed_json)
+    edited["objective"]["value"] = 40000.0
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps(edited))
+    done = run_itmp("verify", SEED_SPEC, SEED_WORLD, plan)
+    assert done.returncode == 4
+    assert "plan: objective.value must be the value of the first criterion, 42500 in objective.values" in done.stderr
+    assert "k=-1" not in done.stderr

@@ -69,9 +69,9 @@ def test_bad_suffix(tmp_path, seed_plan, seed_world, name):
 
 def test_missing_matplotlib_names_the_extra(tmp_path, seed_plan, seed_world, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # makes `import matplotlib` fail
-    with pytest.raises(InputError, match=r"pip install 'itmp\[plot\]'"):
+    with pytest.raises(InputError, match=r"needs matplotlib: pip install matplotlib, or .*plot extra"):
         check_plot_path(tmp_path / "seed.png")
-    with pytest.raises(InputError, match=r"pip install 'itmp\[plot\]'"):
+    with pytest.raises(InputError, match=r"needs matplotlib: pip install matplotlib, or .*plot extra"):
         render_plot(seed_plan, seed_world, tmp_path / "seed.png")
     assert list(tmp_path.iterdir()) == []
 

@@ -85,3 +85,10 @@ def test_unknown_key_points_at_the_key_and_suggests() -> None:
     with pytest.raises(WorldError) as info:
         parse_world(SEED.replace("locations:", "locatoins:"), "w.yaml")
     assert str(info.value).startswith("w.yaml:11:1: (top level): unknown key 'locatoins' (did you mean 'locations'?)")
+
+
+def test_a_misspelt_required_key_is_reported_as_the_unknown_key() -> None:
+    # the typo also leaves robot.start missing; the typo is the cause, so it is what the message names
+    with pytest.raises(WorldError) as info:
+        parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {strat: [1, 1], size: 1}\n", "w.yaml")
+    assert str(info.value).startswith("w.yaml:2:9: robot: unknown key 'strat' (did you mean 'start'?)")

@@ -34,7 +34,7 @@ _RC = {
     "font.size": 9,
 }
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
-_NO_MATPLOTLIB = "plotting needs matplotlib: pip install 'itmp[plot]'"
+_NO_MATPLOTLIB = "plotting needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)"
 
 PATH_COLOUR = "#1f5fbf"
 LOAD_COLOUR = "#f0a030"
