@@ -114,7 +114,8 @@ class Planner:
             cost = found[1] if found is not None and found[2] == forced else stages_cost(forced, world)
             if cost is None:
                 tasks = " U ".join(format_formula(stage.task) for stage in forced)
-                self._raise_no_plan(f"the tasks {tasks} cannot be reached in this order (exact shortest paths)")
+                what = f"the tasks {tasks} cannot be reached in this order" if len(forced) > 1 else f"the task {tasks} cannot be reached"
+                self._raise_no_plan(f"{what} (exact shortest paths)")
             if geometry and self.kinds[0] == "manhattan":
                 self.bound = cost
         self.build_ms += (time.perf_counter() - started) * 1000

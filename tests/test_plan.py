@@ -245,7 +245,8 @@ def test_unreachable_chains_fail_fast_with_a_reason(seed_world, mission: str, re
     # Regression: these once searched every horizon (minutes) before saying there was no plan.
     with pytest.raises(NoPlanError) as info:
         Planner(ast.Mission(parse_formula(mission)), seed_world, Request())
-    assert "cannot be reached in this order" in str(info.value) and reason in str(info.value)
+    headline = "cannot be reached in this order" if " U " in mission else "the task GoTo(3000, 3300) cannot be reached ("
+    assert headline in str(info.value) and reason in str(info.value)
 
 
 def test_byte_order_mark_is_ignored(tmp_path: Path) -> None:
