@@ -9,7 +9,6 @@ import contextlib
 import json
 import os
 import sys
-from enum import Enum
 from pathlib import Path
 from typing import Iterator, Optional
 
@@ -38,12 +37,6 @@ app = typer.Typer(
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 
 
-class Format(str, Enum):
-    table = "table"
-    json = "json"
-    csv = "csv"
-
-
 def _version(value: bool) -> None:
     if value:
         typer.echo(f"itmp {__version__}")
@@ -55,6 +48,13 @@ def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
 ) -> None:
     """itmp plans robot missions written in CLTLB(D)."""
+
+
+def _format_name(name: str) -> str:
+    """Validate ``--format`` while parsing, with the choices in the message."""
+    if name not in FORMATS:
+        raise typer.BadParameter(f"'{name}' is not one of {', '.join(FORMATS)}")
+    return name
 
 
 def _solver_name(name: str) -> str:
@@ -119,7 +119,7 @@ def plan(
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
-    format: Format = typer.Option(Format.table, "--format", "-f", help="Output format."),
+    format: str = typer.Option("table", "--format", "-f", callback=_format_name, help="Output format: table, json or csv."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Optional[Path] = typer.Option(None, help="Write the model of the printed plan's horizon as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
     plot: Optional[Path] = typer.Option(
@@ -151,7 +151,7 @@ def plan(
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
-        _emit(FORMATS[format.value](data), output)
+        _emit(FORMATS[format](data), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason

@@ -23,10 +23,13 @@ class SourceLocation:
 
     path: str
     line: int
+    """From 1; 0 for the file as a whole."""
     column: int
     text: str = ""
 
     def render(self) -> str:
+        if self.line < 1:  # the file as a whole, e.g. one that cannot be read
+            return self.path
         head = f"{self.path}:{self.line}:{self.column}"
         if not self.text:
             return head

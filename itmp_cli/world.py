@@ -291,7 +291,7 @@ def load_world(path: str | Path) -> World:
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise WorldError(f"cannot read the world file: {e.strerror}", SourceLocation(str(p), 1, 1)) from None
+        raise WorldError(f"cannot read the world file: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:

@@ -308,3 +308,13 @@ def test_verify_names_whole_plan_problems_as_such(tmp_path: Path, seed_json: str
     assert done.returncode == 4
     assert "plan: objective.value must be the value of the first criterion, 42500 in objective.values" in done.stderr
     assert "k=-1" not in done.stderr
+
+
+def test_unknown_format_and_missing_file_messages(tmp_path: Path) -> None:
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--format", "xml")
+    assert done.returncode == 2 and done.stdout == ""
+    assert "'xml' is not one of table, json, csv" in done.stderr and "Value error" not in done.stderr
+    missing = tmp_path / "nope.ltl"
+    done = run_itmp("plan", missing, SEED_WORLD)
+    assert done.returncode == 2 and done.stdout == ""
+    assert f"error: {missing}: cannot read the spec: No such file or directory" in done.stderr  # no made-up line:column

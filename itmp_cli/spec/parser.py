@@ -335,5 +335,5 @@ def load_formula(path: str | Path) -> ast.Mission:
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise SpecError(f"cannot read the spec: {e.strerror}", SourceLocation(str(p), 1, 1)) from None
+        raise SpecError(f"cannot read the spec: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
     return ast.Mission(parse_formula(decode_spec(data, str(p)), str(p)), str(p))
