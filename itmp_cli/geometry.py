@@ -170,6 +170,10 @@ class _HananGrid:
             cache[line] = gaps
         return gaps
 
+    def _cell(self, p: Pt) -> tuple[int, int]:
+        """The grid indices of a terminal (every terminal lies on a grid line of each axis)."""
+        return bisect_left(self.xs, p[0]), bisect_left(self.ys, p[1])
+
     def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
         """A* from all sources at once for the shortest path with the fewest bends, until every target is
         settled or nothing is left to reach.
@@ -184,7 +188,8 @@ class _HananGrid:
             return {}
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
-        goal_points = [(xs[bisect_left(xs, t[0])], ys[bisect_left(ys, t[1])]) for t in targets]
+        goal_cells = [self._cell(t) for t in targets]
+        goal_points = [(xs[i], ys[j]) for i, j in goal_cells]
 
         def estimate(i: int, j: int) -> float:
             x, y = xs[i], ys[j]
@@ -201,10 +206,10 @@ class _HananGrid:
                 heapq.heappush(queue, (length + estimate(state[0], state[1]), bends, -length, state))
 
         for (sx, sy), cost in sorted(sources.items()):
-            push((bisect_left(xs, sx), bisect_left(ys, sy), _NO_AXIS), cost, 0, None)
+            push((*self._cell((sx, sy)), _NO_AXIS), cost, 0, None)
         settled: set[State] = set()
         reached: dict[tuple[int, int], State] = {}
-        left = {(bisect_left(xs, gx), bisect_left(ys, gy)) for gx, gy in goal_points}
+        left = set(goal_cells)
         while queue and left:
             _, bends, negative_length, state = heapq.heappop(queue)
             if state in settled:
@@ -228,8 +233,8 @@ class _HananGrid:
                     turn = int(entered != axis and entered != _NO_AXIS)
                     push(there, length + step, bends + turn, state)
         found: dict[Pt, tuple[float, list[Pt]]] = {}
-        for t in targets:
-            state = reached.get((bisect_left(xs, t[0]), bisect_left(ys, t[1])))
+        for t, cell in zip(targets, goal_cells):
+            state = reached.get(cell)
             if state is not None:
                 nodes: list[Pt] = []
                 walk: State | None = state
