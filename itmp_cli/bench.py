@@ -200,7 +200,7 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     except NoPlanError as e:
         row.update(status="no-plan", message=str(e).splitlines()[0])
     except SolverError as e:
-        hit_limit = planner is not None and planner.last is not None and planner.last.result.status is Status.NO_SOLUTION
+        hit_limit = planner is not None and planner.last is not None and planner.last.result.status is Status.UNKNOWN
         row.update(status="limit" if hit_limit else "solver-error", message=str(e))
     except VerificationError as e:
         row.update(status="invalid-plan", message=str(e).splitlines()[0])

@@ -162,7 +162,7 @@ class Planner:
                     self._accelerate(encoding, horizon, kind, expr, beat)
                 result = self._solve(encoding, optimise=True)
             if not result.status.has_plan:
-                if results and result.status is Status.NO_SOLUTION:
+                if results and result.status is Status.UNKNOWN:
                     # A limit in a later criterion: keep the plan of the earlier ones, unproven.
                     results.append(replace(results[-1], status=Status.FEASIBLE))
                     euclidean = None if kind == "euclidean" else euclidean
@@ -247,7 +247,7 @@ class Planner:
             result = self._solve(encoding, optimise=True)
             solve_ms += result.solve_ms
             if not result.status.has_plan:
-                if best is not None and result.status is Status.NO_SOLUTION:  # a limit: keep the last round
+                if best is not None and result.status is Status.UNKNOWN:  # a limit: keep the last round
                     return replace(best[0], status=Status.FEASIBLE, solve_ms=solve_ms), best[1]
                 return result, {}
             steps = encoding.steps_of(result.values)
@@ -277,7 +277,7 @@ class Planner:
             solve_ms += result.solve_ms
             if result.status is Status.ERROR:
                 raise SolverError(f"{self.backend.name} failed: {result.message or 'no details'}")
-            if result.status is Status.NO_SOLUTION and encoding.model.start is not None:
+            if result.status is Status.UNKNOWN and encoding.model.start is not None:
                 # The limit came first; the start is a checked plan of this very model.
                 start = encoding.model.start
                 result = Result(Status.FEASIBLE, dict(start), encoding.model.objective.value(start), result.solve_ms)

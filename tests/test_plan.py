@@ -90,7 +90,7 @@ class _FakeProblem:
         (1, 1, Status.OPTIMAL),
         (1, 2, Status.FEASIBLE),  # PuLP 3 says Optimal after a time limit with an incumbent
         (-1, -1, Status.INFEASIBLE),
-        (0, 0, Status.NO_SOLUTION),
+        (0, 0, Status.UNKNOWN),
         (-2, -2, Status.ERROR),
     ],
 )
@@ -291,7 +291,7 @@ def test_a_search_the_time_limit_cut_short_says_so(seed_world) -> None:
 
     def limited(model, **options):
         calls.append(model)
-        return real(model, **options) if len(calls) == 1 else Result(Status.NO_SOLUTION)
+        return real(model, **options) if len(calls) == 1 else Result(Status.UNKNOWN)
 
     planner.backend.solve = limited
     plan = planner.plan()

@@ -93,8 +93,8 @@ def test_z3_tiny_time_limit_gives_a_checked_plan_or_a_solver_error(seed_world) -
         (z3.sat, False, True, Status.FEASIBLE),
         (z3.unsat, True, False, Status.INFEASIBLE),
         (z3.unknown, True, True, Status.FEASIBLE),  # stopped at the limit, holding its best model
-        (z3.unknown, True, False, Status.NO_SOLUTION),
-        (z3.unknown, False, False, Status.NO_SOLUTION),
+        (z3.unknown, True, False, Status.UNKNOWN),
+        (z3.unknown, False, False, Status.UNKNOWN),
     ],
 )
 def test_z3_answers_map_to_statuses(answer, optimise: bool, has_model: bool, status: Status) -> None:
@@ -108,7 +108,7 @@ def test_z3_time_limits_never_claim_an_unproven_optimum(seed_world) -> None:
     for limit in (0.001, 0.005, 0.01, 0.02, None):
         result = SmtBackend().solve(encoding.model, time_limit=limit, optimise=True)
         seen.add(result.status)
-        assert result.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION)
+        assert result.status in (Status.OPTIMAL, Status.FEASIBLE, Status.UNKNOWN)
         if result.status is Status.OPTIMAL:
             assert result.objective == 42500.0
         elif result.status is Status.FEASIBLE:

@@ -17,8 +17,10 @@ class Status(enum.Enum):
     """A plan whose optimality was not proven (a limit was reached, or none was asked for)."""
     INFEASIBLE = "infeasible"
     """Proven: no plan exists for the model."""
-    NO_SOLUTION = "unknown"
-    """A limit was reached before any plan was found."""
+    CUTOFF = "cutoff"
+    """Proven: no plan better than the cutoff the caller asked to beat (a better plan, not any plan)."""
+    UNKNOWN = "unknown"
+    """A limit was reached before any plan was found, or the solver could not decide."""
     ERROR = "error"
 
     @property

@@ -186,4 +186,4 @@ def _status(prob: pulp.LpProblem) -> Status:
         return Status.ERROR  # every variable is bounded, so this is a solver fault
     if prob.status == pulp.LpStatusOptimal:
         return Status.OPTIMAL
-    return Status.NO_SOLUTION
+    return Status.UNKNOWN

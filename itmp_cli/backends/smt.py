@@ -188,7 +188,7 @@ def status_for(answer: z3.CheckSatResult, optimise: bool, has_model: bool) -> St
         return Status.OPTIMAL if optimise else Status.FEASIBLE
     if answer == z3.unsat:
         return Status.INFEASIBLE
-    return Status.FEASIBLE if has_model else Status.NO_SOLUTION
+    return Status.FEASIBLE if has_model else Status.UNKNOWN
 
 
 class SmtBackend:

@@ -183,6 +183,11 @@ class Model:
     global_big_m: float | None = None
     """When set, a MILP lowering uses this one constant for every implication, as the slides do,
     instead of the tightest M each one's bounds allow (kept to measure what that costs)."""
+    grid_exact: bool = False
+    """The builder's claim that, for every assignment of the binaries, the continuous part has an
+    optimal point on any grid that holds every number of the model (docs/encoding.md, "Why a grid is
+    exact"): a back end on integers (CP-SAT) may then scale instead of approximating. False claims
+    nothing; a generic model makes no claim."""
 
     def var(self, name: str, lo: float, hi: float) -> Var:
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:

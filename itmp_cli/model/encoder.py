@@ -17,7 +17,7 @@ from ..geometry import side_rule_holds
 from ..plan import Waypoint
 from ..spec import ast
 from ..world import World, normalise_heading, pose_offset
-from .core import Constraint, LinExpr, Literal, Model, Var, eq, ge, le
+from .core import Constraint, LinExpr, Literal, Model, Var, VarKind, eq, ge, le
 
 TOLERANCE = 0.01
 """τ of docs/semantics.md: the checker's slack on every comparison."""
@@ -121,7 +121,7 @@ class Encoding:
         self.K = horizon
         self.objects = objects
         self.headings = world.headings()
-        self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None)
+        self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None, grid_exact=True)
         self._cache: dict[tuple[ast.Formula, int, bool], Lit] = {}
         # What each auxiliary variable stands for, so a start can be completed from a trace.
         self._sides: list[list[tuple[Var, list[Constraint]]]] = []
@@ -272,6 +272,7 @@ class Encoding:
         m, ws = self.model, self.world.workspace
         span = math.hypot(ws.x.hi - ws.x.lo, ws.y.hi - ws.y.lo)
         self.lengths = [m.var(f"len_{s}", 0.0, span) for s in range(1, self.K + 1)]
+        m.grid_exact = False  # the cuts' cos/sin coefficients put the optimum off any grid
         self._cut_angles: set[float] = set()
         for i in range(directions):
             self.add_length_cut(2 * math.pi * i / directions)
@@ -470,6 +471,8 @@ class Encoding:
             expr = expr + self._read(shifted.var, min(max(k + shifted.shift, 0), self.K)) * coef
         if not expr.terms:
             return _decide(expr.const, op)
+        if not _difference(expr):
+            self.model.grid_exact = False
         if op == "!=":
             return self._junction(True, [self._relation(term, "<", k), self._relation(term, ">", k)])
         margin = MARGIN * max(1.0, sum(abs(c) for _, c in term.coefs))  # as the checker's scaled τ
@@ -488,6 +491,13 @@ class Encoding:
         self._derived.append((z.var, constraint.holds))
         self.model.implies(z, constraint)
         return z
+
+
+def _difference(expr: LinExpr) -> bool:
+    """Whether the continuous part of ``expr`` is a multiple of one variable or of a difference of two:
+    the rows that keep a fixed-binaries model a network (difference) system."""
+    continuous = [c for v, c in expr.terms if v.kind is VarKind.CONTINUOUS]
+    return len(continuous) <= 1 or (len(continuous) == 2 and continuous[0] == -continuous[1])
 
 
 def _window(lo: int, hi: int, K: int) -> range:
