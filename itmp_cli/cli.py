@@ -17,14 +17,14 @@ from rich.console import Console
 
 from . import __version__
 from .backends import available_solvers, get_backend
-from .diagnose import check_references, warnings_for
+from .check.diagnose import check_references, warnings_for
 from .errors import InputError, ItmpError, VerificationError
 from .io_util import write_atomic, write_atomic_with
-from .planner import Planner, Request
+from .planning.planner import Planner, Request
 from .render import FORMATS
 from .render.plot import check_plot_path, render_plot
 from .spec import ast, format_formula, load_formula
-from .verify import verify_plan
+from .check.verify import verify_plan
 from .world import World, load_world
 
 app = typer.Typer(
@@ -70,7 +70,7 @@ def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission
     world = None
     if world_path is not None:
         world = load_world(world_path)
-        check_references(mission, world, spec.read_text(encoding="utf-8"))
+        check_references(mission, world, mission.text)
     if not quiet:
         for warning in warnings_for(mission):
             err.print(f"warning: {warning}", markup=False)
@@ -145,7 +145,7 @@ def plan(
             planner = Planner(mission, w, request, progress)
             result = planner.plan()
         if export_model is not None and planner.chosen is not None:
-            model = planner.model_to_export()
+            model = planner.export_model()
             try:
                 write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
             except OSError as e:
@@ -239,7 +239,7 @@ def bench(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress on stderr."),
 ) -> None:
     """Plan generated scenario families with several solvers, each run in its own process, and report the times."""
-    from . import bench as benchmarks
+    from .bench import harness as benchmarks
 
     with _reported():
         if quick and full:

@@ -1,4 +1,5 @@
-"""Atomic output: a reader sees the old file or the whole new one, never a part."""
+"""Files in and out: text input read one way for every kind of file, and atomic output (a reader
+sees the old file or the whole new one, never a part)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import os
 import tempfile
 from pathlib import Path
 from typing import Callable
+
+from .errors import InputError, SourceLocation
 
 
 def write_atomic(path: str | Path, text: str) -> None:
@@ -28,3 +31,22 @@ def write_atomic_with(path: str | Path, writer: Callable[[str], None]) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def read_text(path: str | Path, what: str, error: type[InputError]) -> str:
+    """The UTF-8 text of a file (a byte-order mark dropped), or ``error`` naming the file and, for a
+    bad byte, its line and column; ``what`` names the file in the message ("the spec")."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise error(f"cannot read {what}: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
+    try:
+        return data.decode("utf-8").removeprefix("\ufeff")
+    except UnicodeDecodeError as e:
+        before = data[: e.start].decode("utf-8", errors="replace")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        raise error(
+            f"{what} is not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})", SourceLocation(str(p), line, column)
+        ) from None

@@ -2,11 +2,35 @@
 
 from __future__ import annotations
 
+import enum
 import json
 from dataclasses import dataclass, field
 from typing import Any
 
 DECIMALS = 3
+
+
+class Primitive(enum.StrEnum):
+    """The motion primitive of a step, as plans name it (the first waypoint is ``Start``)."""
+
+    START = "Start"
+    GOTO = "GoTo"
+    PICKUP = "PickUp"
+    DROPOFF = "DropOff"
+    STAY = "Stay"
+
+
+HANDLING = (Primitive.PICKUP, Primitive.DROPOFF)
+"""The primitives that act on an object."""
+
+
+class Objective(enum.StrEnum):
+    """A criterion a plan can be optimised for (``objective.kind`` of a plan)."""
+
+    MANHATTAN = "manhattan"
+    EUCLIDEAN = "euclidean"
+    WAYPOINTS = "waypoints"
+    FEASIBLE = "feasible"
 
 
 def rounded(value: float) -> float:
@@ -18,7 +42,8 @@ def rounded(value: float) -> float:
 @dataclass(frozen=True)
 class Waypoint:
     k: int
-    primitive: str  # Start, GoTo, PickUp, DropOff, Stay
+    primitive: str
+    """A ``Primitive``."""
     x: float
     y: float
     theta: float

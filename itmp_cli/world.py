@@ -11,6 +11,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import SourceLocation, WorldError
+from .io_util import read_text
 from .spec.format import format_point
 
 DEFAULT_APPROACH = (0.0, 90.0, 180.0, 270.0)
@@ -287,13 +288,4 @@ def parse_world(text: str, path: str = "<world>") -> World:
 
 
 def load_world(path: str | Path) -> World:
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise WorldError(f"cannot read the world file: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise WorldError(f"the world file is not UTF-8 text (offset {e.start})", SourceLocation(str(p), 1, 1)) from None
-    return parse_world(text, str(p))
+    return parse_world(read_text(path, "the world file", WorldError), str(path))

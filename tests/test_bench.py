@@ -9,8 +9,8 @@ import json
 import pytest
 
 from conftest import run_itmp
-from itmp_cli import bench
-from itmp_cli.bench import COLUMNS, add_ratios
+from itmp_cli.bench import harness as bench
+from itmp_cli.bench.harness import COLUMNS, add_ratios
 
 TINY = ("--family", "seed", "--family", "passages", "--sizes", "1", "--solver", "cbc", "--solver", "highs", "--time-limit", "20",
         "--always-solve")

@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from itmp_cli.errors import NoPlanError
-from itmp_cli.geometry import euclidean_shortest_path
-from itmp_cli.planner import Planner, Request
+from itmp_cli.oracle.geometry import euclidean_shortest_path
+from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 from itmp_cli.world import World
 

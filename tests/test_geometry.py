@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from itmp_cli.geometry import (
+from itmp_cli.oracle.geometry import (
     Path,
     Pt,
     chain_cost,

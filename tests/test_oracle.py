@@ -11,9 +11,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from itmp_cli.bounds import manhattan_lower_bound
-from itmp_cli.geometry import manhattan_shortest_path
-from itmp_cli.planner import Planner, Request
+from itmp_cli.oracle.bounds import manhattan_lower_bound
+from itmp_cli.oracle.geometry import manhattan_shortest_path
+from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 from itmp_cli.world import World
 

@@ -11,7 +11,7 @@ from conftest import OPERATOR_CASES, ROOT, SEED_SPEC, SEED_WORLD, run_itmp
 from itmp_cli.backends import Status
 from itmp_cli.backends.milp import _status
 from itmp_cli.errors import NoPlanError
-from itmp_cli.planner import Planner, Request
+from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 
 GOLDEN = ROOT / "tests" / "golden"
@@ -244,7 +244,7 @@ def test_odd_approach_headings_survive_rounding() -> None:
 def test_unreachable_chains_fail_fast_with_a_reason(seed_world, mission: str, reason: str) -> None:
     # Regression: these once searched every horizon (minutes) before saying there was no plan.
     with pytest.raises(NoPlanError) as info:
-        Planner(ast.Mission(parse_formula(mission)), seed_world, Request())
+        Planner(ast.Mission(parse_formula(mission)), seed_world, Request()).prepare()
     headline = "cannot be reached in this order" if " U " in mission else "the task GoTo(3000, 3300) cannot be reached ("
     assert headline in str(info.value) and reason in str(info.value)
 

@@ -8,11 +8,11 @@ import pytest
 import yaml
 
 from conftest import SEED_SPEC, SEED_WORLD
-from itmp_cli import scenarios
-from itmp_cli.diagnose import check_references
+from itmp_cli.bench import scenarios
+from itmp_cli.check.diagnose import check_references
 from itmp_cli.errors import InputError
-from itmp_cli.geometry import free, manhattan_shortest_path
-from itmp_cli.planner import Planner, Request
+from itmp_cli.oracle.geometry import free, manhattan_shortest_path
+from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, load_formula, parse_formula
 from itmp_cli.world import World, load_world
 

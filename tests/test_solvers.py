@@ -18,7 +18,7 @@ from itmp_cli.backends.smt import SmtBackend, status_for
 from itmp_cli.errors import InputError, NoPlanError, SolverError
 from itmp_cli.model.core import Literal, Model, eq, ge, le
 from itmp_cli.model.encoder import Encoding
-from itmp_cli.planner import Planner, Request
+from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 
 SOLVER_NAMES = ["cbc", "highs", "z3"]
@@ -54,7 +54,7 @@ def test_every_solver_finds_the_hand_computed_optimum(seed_world, solver: str, m
 def test_a_larger_horizon_asked_to_beat_the_optimum_has_no_plan(seed_world, solver: str) -> None:
     # 42500 is the seed's global optimum: horizon 9 has plans as short, none shorter
     planner = Planner(ast.Mission(parse_formula(SEED_SPEC.read_text())), seed_world, Request(solver=solver, always_solve=True))
-    assert planner.attempt(9, beat=42500.0).result.status is Status.INFEASIBLE
+    assert planner.attempt(9, beat=42500.0).result.status is Status.CUTOFF
     looser = planner.attempt(9, beat=42600.0).result
     assert looser.status is Status.OPTIMAL and looser.objective == pytest.approx(42500.0)
 
@@ -269,7 +269,7 @@ def test_export_suffix_must_suit_the_solver(tmp_path: Path, solver: str, file: s
 
 def _outcome(mission: str, world, solver: str, **request) -> tuple[str, float | None]:
     from itmp_cli.errors import NoPlanError
-    from itmp_cli.planner import Planner, Request
+    from itmp_cli.planning.planner import Planner, Request
     from itmp_cli.spec import ast
 
     try:

@@ -6,9 +6,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from itmp_cli.errors import SpecError
-from itmp_cli.spec import ast, format_formula, parse_formula
-from itmp_cli.spec.parser import decode_spec
+from itmp_cli.errors import SpecError, WorldError
+from itmp_cli.spec import ast, format_formula, load_formula, parse_formula
+from itmp_cli.world import load_world
 
 A, B, C = ast.PickUp(1), ast.Home(), ast.Carrying(2)
 
@@ -107,10 +107,21 @@ def test_errors_have_position_caret_and_expectation(text: str, line: int, column
         assert caret_line.index("^") == 2 + column - 1  # under the offending character
 
 
-def test_not_utf8_is_an_error_with_position() -> None:
+def test_not_utf8_is_an_error_with_position(tmp_path) -> None:
+    path = tmp_path / "m.ltl"
+    path.write_bytes(b"home &\n h\xffome")
     with pytest.raises(SpecError) as info:
-        decode_spec(b"home &\n h\xffome", "m.ltl")
+        load_formula(path)
     assert (info.value.location.line, info.value.location.column) == (2, 3)
+    assert "not UTF-8" in str(info.value)
+
+
+def test_a_bad_byte_in_a_world_file_is_located_like_one_in_a_spec(tmp_path) -> None:
+    path = tmp_path / "w.yaml"
+    path.write_bytes(b"workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1} # \xff\n")
+    with pytest.raises(WorldError) as info:
+        load_world(path)
+    assert (info.value.location.line, info.value.location.column) == (2, 35)
     assert "not UTF-8" in str(info.value)
 
 

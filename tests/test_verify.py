@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 
 from itmp_cli.spec.parser import parse_formula
-from itmp_cli.verify import Violation, trace_tasks, truth_values, verify_plan
+from itmp_cli.check.verify import Violation, trace_tasks, truth_values, verify_plan
 from itmp_cli.world import World, load_world, parse_world
 
 ROOT = Path(__file__).resolve().parents[1]

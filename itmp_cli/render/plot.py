@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, Iterable
 
 from ..errors import InputError
 from ..io_util import write_atomic_with
+from ..plan import HANDLING
 from ..spec.format import format_number
 from ..world import Rect, World
 
@@ -42,7 +43,6 @@ TASK_COLOUR = "#c0262d"
 OBJECT_COLOUR = "#8a4fbf"
 PLACE_COLOUR = "#2b7a3d"
 
-_MOVING = ("PickUp", "DropOff")
 # Where a label may sit relative to its point, in points, most preferred first.
 _DIRECTIONS = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
 _CANDIDATES = [(dx * d, dy * d) for d in (5.0, 12.0, 22.0, 36.0) for dx, dy in _DIRECTIONS]
@@ -245,7 +245,7 @@ def _events(plan: dict[str, Any]) -> dict[int, list[str]]:
         events[t["k"]].append(t["task"])
     for w in plan["waypoints"]:
         name = f"{w['primitive']}[{w['object']}"
-        if w["primitive"] in _MOVING and not any(e == name + "]" or e.startswith(name + ",") for e in events[w["k"]]):
+        if w["primitive"] in HANDLING and not any(e == name + "]" or e.startswith(name + ",") for e in events[w["k"]]):
             events[w["k"]].append(name + "]")
     return events
 

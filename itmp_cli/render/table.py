@@ -8,6 +8,7 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
+from ..plan import Primitive
 from ..spec.format import format_number, format_point
 
 
@@ -15,7 +16,7 @@ def _primitive(w: dict[str, Any]) -> str:
     name = w["primitive"]
     if w["object"] is not None:
         name += f"[{w['object']}]"
-    if w["primitive"] == "DropOff":
+    if w["primitive"] == Primitive.DROPOFF:
         name += f" at {format_point(w['target'])}"
     return name
 

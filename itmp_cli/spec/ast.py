@@ -272,6 +272,8 @@ class Mission:
 
     formula: Formula
     source: str = field(default="<spec>", compare=False)
+    text: str = field(default="", compare=False, repr=False)
+    """The spec's text, for messages that point into it."""
 
     def objects(self) -> set[int]:
         """Object ids the mission mentions."""

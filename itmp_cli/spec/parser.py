@@ -4,25 +4,21 @@ from __future__ import annotations
 
 import functools
 import math
-from importlib import resources
 from pathlib import Path
 
 from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..errors import SourceLocation, SpecError
+from ..io_util import read_text
 from . import ast
 
 GRAMMAR_FILE = "itmp.lark"
 
 
 def grammar_text() -> str:
-    """The grammar shipped in the wheel, or the one of a source checkout."""
-    try:
-        return resources.files("itmp_cli.grammar").joinpath(GRAMMAR_FILE).read_text(encoding="utf-8")
-    except (ModuleNotFoundError, FileNotFoundError):
-        checkout = Path(__file__).resolve().parents[2] / "grammar" / GRAMMAR_FILE
-        return checkout.read_text(encoding="utf-8")
+    """The grammar, which lives beside this parser (in a checkout and in the wheel alike)."""
+    return (Path(__file__).parent / GRAMMAR_FILE).read_text(encoding="utf-8")
 
 
 @functools.cache
@@ -315,25 +311,7 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
         raise SpecError("the formula is nested too deeply", where.at(1, 1)) from None
 
 
-def decode_spec(data: bytes, path: str) -> str:
-    """Decode spec bytes as UTF-8, reporting the line and column of the first bad byte."""
-    try:
-        return data.decode("utf-8").removeprefix("\ufeff")  # a byte-order mark is not part of the text
-    except UnicodeDecodeError as e:
-        before = data[: e.start].decode("utf-8", errors="replace")
-        line = before.count("\n") + 1
-        column = len(before) - (before.rfind("\n") + 1) + 1
-        raise SpecError(
-            f"the spec is not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})",
-            SourceLocation(path, line, column),
-        ) from None
-
-
 def load_formula(path: str | Path) -> ast.Mission:
     """Read and parse a mission file."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise SpecError(f"cannot read the spec: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
-    return ast.Mission(parse_formula(decode_spec(data, str(p)), str(p)), str(p))
+    text = read_text(path, "the spec", SpecError)
+    return ast.Mission(parse_formula(text, str(path)), str(path), text)

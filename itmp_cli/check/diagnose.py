@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import re
 
-from .errors import SourceLocation, SpecError
-from .spec import ast
-from .spec.format import format_formula, format_point
-from .geometry import manhattan_shortest_path
-from .world import HOME, World
+from ..errors import SourceLocation, SpecError
+from ..spec import ast
+from ..spec.format import format_formula, format_point
+from ..oracle.geometry import manhattan_shortest_path
+from ..world import HOME, World
 
 
 def _locate(text: str, path: str, word: str) -> SourceLocation:

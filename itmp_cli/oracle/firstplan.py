@@ -13,10 +13,10 @@ from collections.abc import Sequence
 
 from .bounds import Stage, chain_stages
 from .geometry import Pt, chain_path, side_rule_holds
-from .plan import Waypoint
-from .spec import ast
-from .verify import verify_plan
-from .world import Rect, World, normalise_heading, pose_offset
+from ..plan import Objective, Primitive, Waypoint
+from ..spec import ast
+from ..check.verify import verify_plan
+from ..world import Rect, World, normalise_heading, pose_offset
 
 
 def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
@@ -41,7 +41,7 @@ class _Trace:
     def __init__(self, world: World):
         self.world = world
         self.points = [
-            Waypoint(0, "Start", *world.robot.start, normalise_heading(world.robot.heading),
+            Waypoint(0, Primitive.START, *world.robot.start, normalise_heading(world.robot.heading),
                      None, {o.id: o.position for o in world.objects})
         ]
 
@@ -54,7 +54,7 @@ class _Trace:
         if carrying is not None:
             dx, dy = pose_offset(self.world.robot.size, heading)
             objects[carrying] = (pose[0] + dx, pose[1] + dy)
-        target = pose if primitive == "GoTo" else (objects[obj] if obj is not None else None)
+        target = pose if primitive == Primitive.GOTO else (objects[obj] if obj is not None else None)
         self.points.append(Waypoint(len(self.points), primitive, pose[0], pose[1], heading, carrying, objects, obj, target))
 
 
@@ -75,23 +75,23 @@ def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], 
         carrying = trace.last.carrying
         for n, point in enumerate(segments):
             last = n == len(segments) - 1
-            trace.step("GoTo", point, heading if last and heading is not None else trace.last.theta, carrying)
+            trace.step(Primitive.GOTO, point, heading if last and heading is not None else trace.last.theta, carrying)
         here = (trace.last.x, trace.last.y)
         if isinstance(stage.task, (ast.GoTo, ast.GoHome)):
             if not segments:
-                trace.step("GoTo", here, trace.last.theta, carrying)  # the event needs a GoTo that ends here
+                trace.step(Primitive.GOTO, here, trace.last.theta, carrying)  # the event needs a GoTo that ends here
             continue
         if heading is not None and heading != trace.last.theta:
-            trace.step("GoTo", here, heading, carrying)  # turn on the spot
+            trace.step(Primitive.GOTO, here, heading, carrying)  # turn on the spot
         if isinstance(stage.task, ast.PickUp):
-            trace.step("PickUp", here, trace.last.theta, stage.task.obj, stage.task.obj)
+            trace.step(Primitive.PICKUP, here, trace.last.theta, stage.task.obj, stage.task.obj)
         else:
-            trace.step("DropOff", here, trace.last.theta, None, stage.task.obj)
+            trace.step(Primitive.DROPOFF, here, trace.last.theta, None, stage.task.obj)
     if len(trace.points) < 2:
         return None
     plan = {
         "horizon": len(trace.points) - 1,
-        "objective": {"kind": "manhattan", "value": chain.cost},
+        "objective": {"kind": Objective.MANHATTAN, "value": chain.cost},
         "waypoints": [w.to_json() for w in trace.points],
     }
     if verify_plan(mission.formula, world, plan):

@@ -12,13 +12,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .spec import ast
-from .spec.format import format_formula, format_number, format_point
-from .world import HOME, World, normalise_heading, pose_offset
+from ..plan import HANDLING, Objective, Primitive
+from ..spec import ast
+from ..spec.format import format_formula, format_number, format_point
+from ..world import HOME, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
-PRIMITIVES = ("Start", "GoTo", "PickUp", "DropOff", "Stay")
-OBJECTIVE_KINDS = ("manhattan", "euclidean", "waypoints", "feasible")
+PRIMITIVES = tuple(Primitive)
+OBJECTIVE_KINDS = tuple(Objective)
 WAYPOINT_KEYS = ("carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y")
 
 XY = tuple[float, float]
@@ -108,10 +109,10 @@ def _read_waypoint(raw: Any, k: int) -> _State:
     primitive = raw["primitive"]
     if primitive not in PRIMITIVES:
         raise PlanFormatError(k, f"waypoint {k}: unknown primitive {primitive!r} (one of {', '.join(PRIMITIVES)})")
-    if (k == 0) != (primitive == "Start"):
+    if (k == 0) != (primitive == Primitive.START):
         raise PlanFormatError(k, f"waypoint {k}: 'Start' is the primitive of waypoint 0 and of no other")
     obj = _optional_id(raw["object"], k, f"waypoint {k}: object")
-    if (obj is None) == (primitive in ("PickUp", "DropOff")):
+    if (obj is None) == (primitive in HANDLING):
         raise PlanFormatError(k, f"waypoint {k}: {primitive} {'needs' if obj is None else 'takes no'} object id")
     objects = raw["objects"]
     if not isinstance(objects, dict) or not all(isinstance(i, str) and i.isascii() and i.isdigit() for i in objects):
@@ -249,7 +250,7 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
 def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     """What step cur.k breaks of its primitive's precondition (at prev) and effect (at cur)."""
     problems: list[str] = []
-    if cur.primitive == "GoTo":
+    if cur.primitive == Primitive.GOTO:
         if not _heading_in(cur.theta, world.headings()):
             problems.append(f"ends facing {_deg(cur.theta)}, outside the heading set "
                             f"{{{', '.join(_deg(h) for h in world.headings())}}}")
@@ -260,10 +261,10 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
             problems.append(f"moves the robot from {format_point(prev.position)} to {format_point(cur.position)}; only GoTo moves")
         if not _same_heading(prev.theta, cur.theta):
             problems.append(f"turns the robot from {_deg(prev.theta)} to {_deg(cur.theta)}; only GoTo turns")
-    if cur.primitive in ("GoTo", "Stay") and prev.carrying != cur.carrying:
+    if cur.primitive in (Primitive.GOTO, Primitive.STAY) and prev.carrying != cur.carrying:
         problems.append(f"changes what the robot holds: {_holding(prev.carrying)} before, "
                         f"{_holding(cur.carrying)} after")
-    if cur.primitive not in ("PickUp", "DropOff"):
+    if cur.primitive not in HANDLING:
         return problems
     j = cur.object
     if j not in prev.objects:
@@ -272,7 +273,7 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     if not _heading_in(prev.theta, approach):
         problems.append(f"faces {_deg(prev.theta)}, not a heading of object {j}'s approach list "
                         f"[{', '.join(_deg(h) for h in approach)}]")
-    if cur.primitive == "PickUp":
+    if cur.primitive == Primitive.PICKUP:
         if prev.carrying is not None:
             problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
         if not _close(_front(prev, world), prev.objects[j]):
@@ -321,12 +322,12 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
 
 def _criterion(trace: _Trace, kind: str) -> float:
     steps = list(zip(trace.states, trace.states[1:]))
-    if kind == "manhattan":
+    if kind == Objective.MANHATTAN:
         return math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
-    if kind == "euclidean":
+    if kind == Objective.EUCLIDEAN:
         return math.fsum(math.hypot(b.x - a.x, b.y - a.y) for a, b in steps)
-    if kind == "waypoints":
-        return float(sum(1 for state in trace.states if state.primitive == "GoTo"))
+    if kind == Objective.WAYPOINTS:
+        return float(sum(1 for state in trace.states if state.primitive == Primitive.GOTO))
     return 0.0
 
 
@@ -417,15 +418,15 @@ class _Evaluator:
             case ast.Const(value):
                 return value
             case ast.PickUp(obj):
-                return self._step_is(k, "PickUp", obj)
+                return self._step_is(k, Primitive.PICKUP, obj)
             case ast.DropOff(obj, None):
-                return self._step_is(k, "DropOff", obj)
+                return self._step_is(k, Primitive.DROPOFF, obj)
             case ast.DropOff(obj, target):
-                return self._step_is(k, "DropOff", obj) and _close(s.objects[obj], self._point(target))
+                return self._step_is(k, Primitive.DROPOFF, obj) and _close(s.objects[obj], self._point(target))
             case ast.GoTo(target):
-                return self._step_is(k, "GoTo", None) and _close(s.position, self._point(target))
+                return self._step_is(k, Primitive.GOTO, None) and _close(s.position, self._point(target))
             case ast.GoHome():
-                return self._step_is(k, "GoTo", None) and _close(s.position, self._point(HOME))
+                return self._step_is(k, Primitive.GOTO, None) and _close(s.position, self._point(HOME))
             case ast.Carrying(obj):
                 return s.carrying == obj
             case ast.At(target):

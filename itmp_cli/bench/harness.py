@@ -27,8 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError, NoPlanError, SolverError, VerificationError
-from .spec.format import format_number
+from ..errors import InputError, NoPlanError, SolverError, VerificationError
+from ..spec.format import format_number
 
 MAX_HORIZON = 60
 """Enough steps for the largest preset instances (pickdrop 5 needs about 30); the time limit stops the rest."""
@@ -101,8 +101,8 @@ def configure(
     always_solve: bool = False,
 ) -> Config:
     """Merge explicit choices over a preset; names are checked here, before any run starts."""
-    from .backends import get_backend
-    from .model.encoder import FORMULATIONS
+    from ..backends import get_backend
+    from ..model.encoder import FORMULATIONS
     from .scenarios import FAMILIES, generate
 
     preset = PRESETS[preset_name]
@@ -143,11 +143,11 @@ def configure(
 def run_reference(family: str, size: int, time_limit: float) -> dict[str, Any]:
     """The straightforward Z3 model of a go-to instance, at the horizon of the first plan (which the
     planner's search starts from); only its model building and solving are timed."""
-    from .firstplan import geometric_plan
+    from ..oracle.firstplan import geometric_plan
     from .reference_z3 import solve_goto
     from .scenarios import generate
-    from .spec import ast, parse_formula
-    from .world import World
+    from ..spec import ast, parse_formula
+    from ..world import World
 
     scenario = generate(family, size)
     if scenario.mission.strip() != GOTO_MISSION:
@@ -167,11 +167,11 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
     if solver == REFERENCE:
         return run_reference(family, size, time_limit)
-    from .backends import Status, get_backend
-    from .planner import Planner, Request
+    from ..backends import Status, get_backend
+    from ..planning.planner import Planner, Request
     from .scenarios import generate
-    from .spec import ast, parse_formula
-    from .world import World
+    from ..spec import ast, parse_formula
+    from ..world import World
 
     scenario = generate(family, size)
     mission = ast.Mission(parse_formula(scenario.mission, f"{scenario.name}.ltl"), f"{scenario.name}.ltl")
@@ -215,7 +215,7 @@ def run_one(family: str, size: int, solver: str, formulation: str, time_limit: f
     return row
 
 
-def _child_main(argv: Sequence[str]) -> int:
+def child_main(argv: Sequence[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m itmp_cli.bench", description="Run one benchmark instance.")
     parser.add_argument("--one", nargs=5, required=True, metavar=("FAMILY", "SIZE", "SOLVER", "FORMULATION", "TIME_LIMIT"))
     parser.add_argument("--always-solve", action="store_true")
@@ -355,7 +355,7 @@ def require_matplotlib() -> None:
 
 def plot(rows: list[dict[str, Any]], path: Path) -> None:
     """Total time against size, one line per solver (and formulation), one subplot per family, log y."""
-    from .io_util import write_atomic_with
+    from ..io_util import write_atomic_with
 
     require_matplotlib()
     from matplotlib.figure import Figure
@@ -396,5 +396,3 @@ def _number(value: float | None) -> str:
     return "" if value is None else format_number(round(value, 3))
 
 
-if __name__ == "__main__":
-    sys.exit(_child_main(sys.argv[1:]))

@@ -13,8 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .geometry import Pt, chain_cost
-from .spec import ast
-from .world import World
+from ..spec import ast
+from ..world import World
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from itertools import accumulate
 
 import networkx as nx
 
-from .world import Rect
+from ..world import Rect
 
 Pt = tuple[float, float]
 Box = tuple[float, float, float, float]

@@ -13,8 +13,8 @@ import time
 from dataclasses import dataclass
 from fractions import Fraction
 
-from .geometry import Pt
-from .world import World
+from ..oracle.geometry import Pt
+from ..world import World
 
 
 @dataclass(frozen=True)

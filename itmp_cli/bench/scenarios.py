@@ -16,10 +16,10 @@ from typing import Any
 
 import yaml
 
-from .errors import InputError
-from .geometry import free, manhattan_shortest_path
-from .io_util import write_atomic
-from .world import Interval, Rect, pose_offset
+from ..errors import InputError
+from ..oracle.geometry import free, manhattan_shortest_path
+from ..io_util import write_atomic
+from ..world import Interval, Rect, pose_offset
 
 ROOM = 10_000
 """Side of the square room of the passages, clutter and pickdrop families (mm)."""

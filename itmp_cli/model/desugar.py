@@ -1,0 +1,69 @@
+"""The mission in the core language the encoder knows: tasks and places become steps and relations.
+
+A second pass over the syntax tree, kept apart from the encoding so that what a task means (which
+step, which pose) is written once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..plan import Primitive
+from ..spec import ast
+from ..world import World
+
+
+@dataclass(frozen=True)
+class StepIs(ast.Formula):
+    """Internal atom: the step that ends at the instant is primitive ``kind`` (on ``obj``)."""
+
+    kind: Primitive
+    obj: int | None = None
+
+
+def _rel(var: str, obj: int | None, op: str, value: float) -> ast.Relation:
+    term = ast.LinTerm.of({ast.Shifted(ast.StateVar(var, obj)): 1.0})
+    return ast.Relation(term, op, ast.LinTerm.constant(value))
+
+
+def _at(x_var: str, y_var: str, obj: int | None, p: tuple[float, float]) -> ast.Formula:
+    return ast.And(_rel(x_var, obj, "=", p[0]), _rel(y_var, obj, "=", p[1]))
+
+
+def desugar(f: ast.Formula, world: World) -> ast.Formula:
+    """Rewrite to the core language: tasks and places become steps and relations, chains become F."""
+    d = lambda g: desugar(g, world)  # noqa: E731
+    match f:
+        case ast.PickUp(obj):
+            return StepIs(Primitive.PICKUP, obj)
+        case ast.DropOff(obj, None):
+            return StepIs(Primitive.DROPOFF, obj)
+        case ast.DropOff(obj, target):
+            return ast.And(StepIs(Primitive.DROPOFF, obj), _at("obj.x", "obj.y", obj, world.point(ast.place(target))))
+        case ast.GoTo(target):
+            return ast.And(StepIs(Primitive.GOTO), _at("x", "y", None, world.point(ast.place(target))))
+        case ast.GoHome():
+            return ast.And(StepIs(Primitive.GOTO), _at("x", "y", None, world.robot.home_point))
+        case ast.At(target):
+            return _at("x", "y", None, world.point(ast.place(target)))
+        case ast.Home():
+            return _at("x", "y", None, world.robot.home_point)
+        case ast.In(name):
+            r = world.regions[name]
+            return ast.And(
+                ast.And(_rel("x", None, ">=", r.x.lo), _rel("x", None, "<=", r.x.hi)),
+                ast.And(_rel("y", None, ">=", r.y.lo), _rel("y", None, "<=", r.y.hi)),
+            )
+        case ast.Until(left, right, bound) if isinstance(left, ast.Task):
+            later = ast.Next(ast.Eventually(d(right))) if bound is None else ast.Eventually(d(right), bound)
+            return ast.Eventually(ast.And(d(left), later))
+        case ast.Implies(a, b):
+            return ast.Or(ast.Not(d(a)), d(b))
+        case ast.Iff(a, b):
+            da, db = d(a), d(b)
+            return ast.Or(ast.And(da, db), ast.And(ast.Not(da), ast.Not(db)))
+        case ast.Unary():
+            return type(f)(**{**f.__dict__, "arg": d(f.arg)})
+        case ast.Binary():
+            return type(f)(**{**f.__dict__, "left": d(f.left), "right": d(f.right)})
+    return f

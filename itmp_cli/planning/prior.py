@@ -1,0 +1,53 @@
+"""What exact geometry knows before any solve: a checked first plan and a lower bound on the length.
+
+Both come from oracle/ (docs/encoding.md, "Exact geometry"); the planner uses the first plan as the
+search's first horizon and the solver's start, and the bound as a cut and a proof of optimality.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from ..check.diagnose import infeasibility_reasons
+from ..errors import NoPlanError
+from ..oracle.bounds import chain_stages, stages_cost
+from ..oracle.firstplan import geometric_plan
+from ..plan import Objective, Waypoint
+from ..spec import ast
+from ..spec.format import format_formula
+from ..world import World
+
+
+@dataclass(frozen=True)
+class Prior:
+    first: list[Waypoint] | None = None
+    """A plan of the whole mission along exact shortest legs, checked; None when there is none."""
+    bound: float | None = None
+    """A lower bound on the Manhattan length of every plan of any horizon (Manhattan objectives only)."""
+    build_ms: float = 0.0
+
+
+def no_plan(mission: ast.Mission, world: World, headline: str) -> NoPlanError:
+    """The error for a mission with no plan, with the cheap reasons the diagnosis finds."""
+    return NoPlanError(headline + "".join(f"\n  - {r}" for r in infeasibility_reasons(mission, world)))
+
+
+def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...], formulation: str) -> Prior:
+    """The first plan and the bound; raises NoPlanError when the forced task chain cannot be reached."""
+    started = time.perf_counter()
+    geometry = formulation != "slides"  # the slides had no exact geometry
+    found = geometric_plan(mission, world) if geometry and kinds != (Objective.FEASIBLE,) else None
+    bound = None
+    forced = chain_stages(mission.formula, world)
+    if forced:
+        # The first plan follows the cheapest visit of its chain; when that is the forced chain,
+        # its length is the chain's cost and the chain need not be solved twice.
+        cost = found[1] if found is not None and found[2] == forced else stages_cost(forced, world)
+        if cost is None:
+            tasks = " U ".join(format_formula(stage.task) for stage in forced)
+            what = f"the tasks {tasks} cannot be reached in this order" if len(forced) > 1 else f"the task {tasks} cannot be reached"
+            raise no_plan(mission, world, f"{what} (exact shortest paths)")
+        if geometry and kinds[0] == Objective.MANHATTAN:
+            bound = cost
+    return Prior(None if found is None else found[0], bound, (time.perf_counter() - started) * 1000)
