@@ -12,20 +12,22 @@ import sys
 from pathlib import Path
 from typing import Iterator, Optional
 
+from typing import TYPE_CHECKING
+
 import typer
 from rich.console import Console
 
 from . import __version__
-from .backends import available_solvers, get_backend
-from .check.diagnose import check_references, warnings_for
 from .errors import InputError, ItmpError, VerificationError
 from .io_util import write_atomic, write_atomic_with
-from .planning.planner import Planner, Request
-from .render import FORMATS
-from .render.plot import check_plot_path, render_plot
-from .spec import ast, format_formula, load_formula
-from .check.verify import verify_plan
-from .world import World, load_world
+from .render import FORMATS, render
+
+if TYPE_CHECKING:
+    from .spec import ast
+    from .world import World
+
+# Each command imports what it needs when it runs: `itmp --version` and `itmp check` should not pay
+# for the solvers, the geometry or the planner.
 
 app = typer.Typer(
     add_completion=False,
@@ -59,6 +61,8 @@ def _format_name(name: str) -> str:
 
 def _solver_name(name: str) -> str:
     """Validate ``--solver`` while parsing, so a bad name is a usage error like any other option's."""
+    from .backends import get_backend
+
     try:
         return get_backend(name).name
     except InputError as e:
@@ -66,6 +70,10 @@ def _solver_name(name: str) -> str:
 
 
 def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission, World | None]:
+    from .check.diagnose import check_references, warnings_for
+    from .spec import load_formula
+    from .world import load_world
+
     mission = load_formula(spec)
     world = None
     if world_path is not None:
@@ -129,6 +137,10 @@ def plan(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
+    from .backends import get_backend
+    from .planning.planner import Planner, Request
+    from .render.plot import check_plot_path, render_plot
+
     with _reported():
         backend = get_backend(solver)
         suffixes = backend.export_suffixes
@@ -151,7 +163,7 @@ def plan(
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
-        _emit(FORMATS[format](data), output)
+        _emit(render(format, data), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
@@ -171,6 +183,8 @@ def check(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Parse and validate; print the normalised formula."""
+    from .spec import format_formula
+
     with _reported():
         mission, _ = _load(spec, world, quiet)
         typer.echo(format_formula(mission.formula))
@@ -184,6 +198,8 @@ def verify(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid)."""
+    from .check.verify import verify_plan
+
     with _reported():
         mission, w = _load(spec, world, quiet)
         try:
@@ -203,6 +219,8 @@ def verify(
 @app.command()
 def solvers() -> None:
     """List the solvers usable on this machine, with their versions."""
+    from .backends import available_solvers
+
     with _reported():
         rows = [("name", "version"), *available_solvers()]
         width = max(len(name) for name, _ in rows)

@@ -1,7 +1,9 @@
-"""Shared fixtures: paths of the example files and a runner for the real command line."""
+"""Shared fixtures: paths of the example files, and runners for the command line (in process, and as
+a real subprocess for the few tests that need one: signals, start-up, what a shell script sees)."""
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
 from pathlib import Path
@@ -31,6 +33,17 @@ OPERATOR_CASES = [
 
 
 def run_itmp(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """Run the ``itmp`` command line in this process (typer's runner), stdout and stderr apart."""
+    from typer.testing import CliRunner
+
+    from itmp_cli.cli import app
+
+    with contextlib.chdir(cwd) if cwd is not None else contextlib.nullcontext():
+        result = CliRunner().invoke(app, [str(a) for a in args], catch_exceptions=False)
+    return subprocess.CompletedProcess(list(args), result.exit_code, result.stdout, result.stderr)
+
+
+def run_itmp_process(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     """Run ``itmp`` in a subprocess, as a shell script would, capturing stdout and stderr apart."""
     return subprocess.run(
         [sys.executable, "-c", "from itmp_cli.cli import main; main()", *map(str, args)],

@@ -43,9 +43,19 @@ def elapsed_ms(started: float) -> float:
 
 
 class Backend(Protocol):
-    """One lowering of the planning model to one kind of solver."""
+    """One lowering of the planning model to one kind of solver.
+
+    Each back end is split the same way: ``lower`` (the model in the solver's terms), ``run`` (the
+    solver, under the time limit) and ``read_back`` (the answer as a ``Result`` over model variables).
+    """
 
     name: str
+    export_suffixes: tuple[str, ...]
+    """File name endings ``export`` writes, e.g. ``(".lp", ".mps")``."""
+
+    def decline_reason(self, model: Model) -> str | None:
+        """Why this back end cannot solve ``model`` exactly, or None when it can."""
+        ...
 
     def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
         """Solve ``model``; with ``optimise`` false, any plan will do."""

@@ -121,28 +121,38 @@ class MilpBackend:
             with _stdout_silenced():
                 prob.solve(solver)
 
+    def decline_reason(self, model: Model) -> str | None:
+        return None  # big-M rows from the bounds are exact for every model
+
     def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
-        lowering = Lowering(model)
-        prob = lowering.problem
-        if not optimise:
-            prob.setObjective(pulp.LpAffineExpression())
-        warm = model.start is not None
-        if warm:
-            for v, value in model.start.items():
-                lowering.columns[v].setInitialValue(value)
+        lowering = self.lower(model, optimise)
         started = time.perf_counter()
         try:
-            self._run(prob, self._solver(time_limit, warm=warm))
+            self.run(lowering, time_limit, warm=model.start is not None)
         except pulp.PulpSolverError as e:
             return Result(Status.ERROR, message=str(e), solve_ms=elapsed_ms(started))
-        status = _status(prob)
+        return self.read_back(lowering, model, optimise, started)
+
+    def lower(self, model: Model, optimise: bool) -> Lowering:
+        lowering = Lowering(model)
+        if not optimise:
+            lowering.problem.setObjective(pulp.LpAffineExpression())
+        if model.start is not None:
+            for v, value in model.start.items():
+                lowering.columns[v].setInitialValue(value)
+        return lowering
+
+    def run(self, lowering: Lowering, time_limit: float | None, warm: bool) -> None:
+        self._run(lowering.problem, self._solver(time_limit, warm=warm))
+
+    def read_back(self, lowering: Lowering, model: Model, optimise: bool, started: float) -> Result:
+        status = _status(lowering.problem)
         if not status.has_plan:
             return Result(status, solve_ms=elapsed_ms(started))
         if not optimise:
             status = Status.FEASIBLE
         values = self._polished(lowering, model)
-        objective = model.objective.value(values)
-        return Result(status, values, objective, elapsed_ms(started))
+        return Result(status, values, model.objective.value(values), elapsed_ms(started))
 
     def _polished(self, lowering: Lowering, model: Model) -> dict[Var, float]:
         """Fix the binaries at their rounded values and re-solve the LP.

@@ -197,28 +197,40 @@ class SmtBackend:
     name = "z3"
     export_suffixes = (".smt2",)
 
+    def decline_reason(self, model: Model) -> str | None:
+        return None  # exact rationals: every model is solved as it is
+
     def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
         started = time.perf_counter()
         try:
-            lowering = Lowering(model)
-            engine = lowering.engine(optimise)
+            lowering, engine = self.lower(model, optimise, time_limit)
             started = time.perf_counter()  # like the MILP back end: the solver's time, not the lowering's
-            if time_limit is not None:
-                engine.set(timeout=max(1, round(time_limit * 1000)))
             answer = engine.check()
-            found = self._model(engine) if answer != z3.unsat else None
-            if answer == z3.unknown and found is not None:
-                if not lowering.satisfied_by(found):
-                    found = None  # a partial assignment from an interrupted search is no plan
-                elif optimise:
-                    found = self._polished(lowering, found)
-            status = status_for(answer, optimise, found is not None)
-            if not status.has_plan or found is None:
-                reason = engine.reason_unknown() if answer == z3.unknown else ""
-                return Result(status, solve_ms=elapsed_ms(started), message=reason)
-            values = lowering.values(found)
+            return self.read_back(lowering, engine, answer, model, optimise, started)
         except z3.Z3Exception as e:
             return Result(Status.ERROR, solve_ms=elapsed_ms(started), message=str(e))
+
+    def lower(self, model: Model, optimise: bool, time_limit: float | None) -> tuple[Lowering, z3.Optimize | z3.Solver]:
+        lowering = Lowering(model)
+        engine = lowering.engine(optimise)
+        if time_limit is not None:
+            engine.set(timeout=max(1, round(time_limit * 1000)))
+        return lowering, engine
+
+    def read_back(
+        self, lowering: Lowering, engine: z3.Optimize | z3.Solver, answer: z3.CheckSatResult, model: Model, optimise: bool, started: float
+    ) -> Result:
+        found = self._model(engine) if answer != z3.unsat else None
+        if answer == z3.unknown and found is not None:
+            if not lowering.satisfied_by(found):
+                found = None  # a partial assignment from an interrupted search is no plan
+            elif optimise:
+                found = self._polished(lowering, found)
+        status = status_for(answer, optimise, found is not None)
+        if not status.has_plan or found is None:
+            reason = engine.reason_unknown() if answer == z3.unknown else ""
+            return Result(status, solve_ms=elapsed_ms(started), message=reason)
+        values = lowering.values(found)
         return Result(status, values, model.objective.value(values), elapsed_ms(started))
 
     @staticmethod

@@ -309,8 +309,9 @@ def add_ratios(rows: list[dict[str, Any]], baseline: str) -> None:
 
 
 def render_table(rows: list[dict[str, Any]], config: Config) -> str:
-    from rich.console import Console
     from rich.table import Table
+
+    from ..render.console import plain_text
 
     title = f"itmp bench: time limit {config.time_limit:g} s, ratio against {config.baseline}"
     title += ", solver called in every run" if config.always_solve else ""
@@ -325,9 +326,7 @@ def render_table(rows: list[dict[str, Any]], config: Config) -> str:
             _number(r["binaries"]), _number(r["constraints"]), _ms(r["build_ms"]), _ms(r["solve_ms"]),
             _ms(r["total_ms"]), "" if r["ratio"] is None else f"{r['ratio']:.2f}",
         )
-    out = io.StringIO()
-    Console(file=out, width=200, color_system=None, highlight=False, emoji=False).print(table)
-    return out.getvalue()
+    return plain_text(table)
 
 
 def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:

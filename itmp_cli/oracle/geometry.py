@@ -19,8 +19,6 @@ from dataclasses import dataclass
 from typing import Protocol
 from itertools import accumulate
 
-import networkx as nx
-
 from ..world import Rect
 
 Pt = tuple[float, float]
@@ -282,10 +280,12 @@ class _VisibilityGraph:
     """
 
     def __init__(self, terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]):
+        import networkx  # only Euclidean distances need it: kept off the start-up path
+
         boxes = _boxes_meeting(workspace, obstacles)
         corners = ((x, y) for x_lo, x_hi, y_lo, y_hi in boxes for x in (x_lo, x_hi) for y in (y_lo, y_hi))
         vertices = list(dict.fromkeys([*terminals, *(c for c in corners if free(c, workspace, obstacles))]))
-        self.graph = nx.Graph()
+        self.graph = networkx.Graph()
         self.graph.add_nodes_from(vertices)
         for i, p in enumerate(vertices):
             self.graph.add_weighted_edges_from(
@@ -294,9 +294,11 @@ class _VisibilityGraph:
 
     def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
         """Dijkstra from a virtual origin joined to each source by an edge weighing the source's cost."""
+        import networkx
+
         self.graph.add_weighted_edges_from((_VIRTUAL_ORIGIN, p, cost) for p, cost in sources.items())
         try:
-            distances, paths = nx.single_source_dijkstra(self.graph, _VIRTUAL_ORIGIN)
+            distances, paths = networkx.single_source_dijkstra(self.graph, _VIRTUAL_ORIGIN)
         finally:
             self.graph.remove_node(_VIRTUAL_ORIGIN)
         return {t: (distances[t], paths[t][1:]) for t in targets if t in distances}

@@ -6,21 +6,31 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from ..backends import Backend, Result, Status
+from ..backends import Backend, Result, Status, get_backend
 from ..errors import SolverError
 from ..model.encoder import Encoding
 
 
 class Solving:
-    """One back end for a whole planning run, with the deadline every solve shares and the time spent."""
+    """One back end for a whole planning run, with the deadline every solve shares and the time spent.
 
-    def __init__(self, backend: Backend, time_limit: float | None, progress: Callable[[str], None]):
-        self.backend = backend
+    The back end's library is loaded at the first solve: a plan the geometry settles never loads it.
+    """
+
+    def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None]):
+        self.solver = solver
+        self._backend: Backend | None = None
         self.progress = progress
         self.deadline = None if time_limit is None else time.monotonic() + time_limit
         self.solve_ms = 0.0
         self.used = False
         """Whether the back end was called at all (exact geometry can settle a plan without it)."""
+
+    @property
+    def backend(self) -> Backend:
+        if self._backend is None:
+            self._backend = get_backend(self.solver)
+        return self._backend
 
     def remaining(self) -> float | None:
         if self.deadline is None:

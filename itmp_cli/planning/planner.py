@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ..backends import Backend, Result, Status, get_backend
+from ..backends import Backend, Result, Status
 from ..check.verify import trace_tasks, verify_plan
 from ..errors import VerificationError
 from ..model.core import Model
@@ -29,7 +29,6 @@ class Planner:
     def __init__(self, mission: ast.Mission, world: World, request: Request, progress: Callable[[str], None] | None = None):
         self.kinds = request.objectives()
         self.mission, self.world, self.request = mission, world, request
-        self.backend: Backend = get_backend(request.solver)
         self.progress = progress or (lambda _msg: None)
         self.horizons: HorizonSolver | None = None
         self.chosen: Attempt | None = None
@@ -41,12 +40,16 @@ class Planner:
         """Exact geometry before any solve (may raise NoPlanError); done once, by the first call."""
         if self.horizons is None:
             # The clock starts here: the time limit covers the geometry's solves too.
-            solving = Solving(self.backend, self.request.time_limit, self.progress)
+            solving = Solving(self.request.solver, self.request.time_limit, self.progress)
             prior = compute_prior(self.mission, self.world, self.kinds, self.request.formulation)
             self.horizons = HorizonSolver(self.mission, self.world, self.request, self.kinds, prior, solving)
         return self.horizons
 
     # Read by the bench and the CLI.
+    @property
+    def backend(self) -> Backend:
+        return self.prepare().solving.backend
+
     @property
     def prior(self) -> Prior:
         return self.prepare().prior
@@ -82,7 +85,7 @@ class Planner:
             status=self._status(found.result).value,
             objective_kind=",".join(self.kinds),
             objective_value=found.scores[0],
-            solver=self.backend.name,
+            solver=horizons.solving.solver,
             solver_used=horizons.solving.used,
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,

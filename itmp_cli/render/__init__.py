@@ -2,16 +2,23 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
 
-from ..plan import dumps
-from .csv import render_csv
-from .table import render_table
+FORMATS = ("table", "json", "csv")
 
-FORMATS: dict[str, Callable[[dict[str, Any]], str]] = {
-    "table": render_table,
-    "json": dumps,
-    "csv": render_csv,
-}
 
-__all__ = ["FORMATS", "render_csv", "render_table"]
+def render(format_name: str, plan: dict[str, Any]) -> str:
+    """The plan in one of FORMATS; each renderer is imported only when asked for."""
+    if format_name == "table":
+        from .table import render_table
+
+        return render_table(plan)
+    if format_name == "csv":
+        from .csv import render_csv
+
+        return render_csv(plan)
+    if format_name == "json":
+        from ..plan import dumps
+
+        return dumps(plan)
+    raise ValueError(f"unknown format {format_name!r}")

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import io
 from typing import Any
 
-from rich.console import Console
 from rich.table import Table
 
 from ..plan import Primitive
 from ..spec.format import format_number, format_point
+from .console import plain_text
 
 
 def _primitive(w: dict[str, Any]) -> str:
@@ -51,9 +50,6 @@ def render_table(plan: dict[str, Any]) -> str:
             str(w["k"]), _primitive(w), format_number(w["x"]), format_number(w["y"]), format_number(w["theta"]),
             "" if w["carrying"] is None else str(w["carrying"]), objects,
         )
-    out = io.StringIO()
-    console = Console(file=out, width=200, color_system=None, highlight=False, emoji=False)
-    console.print(table)
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", plan["status"] + _optimality(plan)),
@@ -65,6 +61,6 @@ def render_table(plan: dict[str, Any]) -> str:
     if "build_ms" in plan["solver"]:
         summary.append(("time", f"build {plan['solver']['build_ms']:.1f} ms, solve {plan['solver']['solve_ms']:.1f} ms"))
     width = max(len(k) for k, _ in summary)
-    lines = [line.rstrip() for line in out.getvalue().splitlines()]
+    lines = [line.rstrip() for line in plain_text(table).splitlines()]
     lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
     return "\n".join(lines) + "\n"

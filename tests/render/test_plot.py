@@ -15,7 +15,7 @@ pytest.importorskip("matplotlib")
 from itmp_cli.errors import InputError  # noqa: E402
 from itmp_cli.render.plot import check_plot_path, render_plot  # noqa: E402
 
-GOLDEN = Path(__file__).parent / "golden" / "seed.json"
+GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "seed.json"
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,7 @@ from itmp_cli.oracle.geometry import (
 )
 from itmp_cli.world import Interval, Rect, load_world
 
-SEED_WORLD = FilePath(__file__).resolve().parents[1] / "specs" / "seed" / "world.yaml"
+SEED_WORLD = FilePath(__file__).resolve().parents[2] / "specs" / "seed" / "world.yaml"
 SHORTEST_PATHS = {"manhattan": manhattan_shortest_path, "euclidean": euclidean_shortest_path}
 SLACK = 1e-9
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import OPERATOR_CASES, ROOT, SEED_SPEC, SEED_WORLD, run_itmp
+from conftest import OPERATOR_CASES, ROOT, SEED_SPEC, SEED_WORLD, run_itmp, run_itmp_process
 from itmp_cli.backends import Status
 from itmp_cli.backends.milp import _status
 from itmp_cli.errors import NoPlanError
@@ -63,9 +63,12 @@ def test_geometry_settles_only_a_manhattan_objective_at_a_horizon_the_first_plan
     padded = plan_for(spec, seed_world, horizon=10)
     assert padded["solver"]["used"] is False and padded["optimality"] == "global" and padded["horizon"] == 10
     assert [w["primitive"] for w in padded["waypoints"][-2:]] == ["Stay", "Stay"]
-    assert plan_for(spec, seed_world, objective="manhattan,waypoints")["solver"]["used"] is True
-    assert plan_for(spec, seed_world, objective="euclidean")["solver"]["used"] is True
-    assert plan_for(spec, seed_world, formulation="slides", time_limit=30)["solver"]["used"] is True  # no geometry
+    # A one-step mission the geometry settles for Manhattan alone, so the other cases stay cheap to solve.
+    short = "F GoTo(-3000, -2000)"
+    assert plan_for(short, seed_world)["solver"]["used"] is False
+    assert plan_for(short, seed_world, objective="manhattan,waypoints")["solver"]["used"] is True
+    assert plan_for(short, seed_world, objective="euclidean")["solver"]["used"] is True
+    assert plan_for(short, seed_world, formulation="slides")["solver"]["used"] is True  # no geometry
 
 
 def test_fixed_horizon_too_short_has_no_plan(seed_world) -> None:
@@ -116,7 +119,7 @@ def test_golden_json(seed_json: str) -> None:
 
 
 def test_golden_table_and_determinism() -> None:
-    first = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--no-timing")
+    first = run_itmp_process("plan", SEED_SPEC, SEED_WORLD, "--no-timing")  # as a shell script sees it
     second = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--no-timing")
     assert first.returncode == 0, first.stderr
     assert first.stdout == second.stdout == (GOLDEN / "seed.table.txt").read_text()

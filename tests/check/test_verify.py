@@ -14,8 +14,8 @@ from itmp_cli.spec.parser import parse_formula
 from itmp_cli.check.verify import Violation, trace_tasks, truth_values, verify_plan
 from itmp_cli.world import World, load_world, parse_world
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = Path(__file__).resolve().parent / "data"
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data"
 SEED_WORLD = load_world(ROOT / "specs" / "seed" / "world.yaml")
 SEED_MISSION = parse_formula((ROOT / "specs" / "seed" / "mission.ltl").read_text())
 
