@@ -9,9 +9,8 @@ import contextlib
 import json
 import os
 import sys
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator, Optional
-
 from typing import TYPE_CHECKING
 
 import typer
@@ -61,10 +60,10 @@ def _format_name(name: str) -> str:
 
 def _solver_name(name: str) -> str:
     """Validate ``--solver`` while parsing, so a bad name is a usage error like any other option's."""
-    from .backends import get_backend
+    from .backends import solver_name
 
     try:
-        return get_backend(name).name
+        return solver_name(name)
     except InputError as e:
         raise typer.BadParameter(str(e)) from None
 
@@ -118,48 +117,66 @@ def plan(
     formulation: str = typer.Option(
         "tight", help="Model formulation of docs/encoding.md: tight (lazy obstacles), eager, or slides (the baseline)."
     ),
-    horizon: Optional[int] = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
-    max_horizon: Optional[int] = typer.Option(
+    horizon: int | None = typer.Option(None, min=1, help="Fix the number of steps K instead of searching."),
+    max_horizon: int | None = typer.Option(
         None, min=1, help="Largest K the automatic horizon search tries [default: 30, or the first plan's horizon if larger]."
     ),
-    solver: str = typer.Option("cbc", callback=_solver_name, help="Solver: cbc, highs, z3, or another one 'itmp solvers' lists."),
-    time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds for the whole search."),
+    solver: str = typer.Option(
+        "auto",
+        callback=_solver_name,
+        help="Solver: auto (no solver when exact geometry settles the mission, else CP-SAT for exact integer models "
+        "and HiGHS for the rest), cpsat, highs, z3, cbc, or another one 'itmp solvers' lists.",
+    ),
+    time_limit: float | None = typer.Option(None, min=0.01, help="Seconds for the whole search."),
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
     format: str = typer.Option("table", "--format", "-f", callback=_format_name, help="Output format: table, json or csv."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
-    export_model: Optional[Path] = typer.Option(None, help="Write the model of the printed plan's horizon as FILE.lp or FILE.mps (FILE.smt2 with z3)."),
-    plot: Optional[Path] = typer.Option(
-        None, "--plot", metavar="FILE.png|FILE.svg", help="Also draw the plan as a PNG or SVG picture (needs matplotlib: the plot extra)."
+    output: Path | None = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
+    export_model: Path | None = typer.Option(
+        None,
+        help="Write the model of the printed plan's horizon: FILE.lp or FILE.mps (cbc, highs), FILE.smt2 (z3), FILE.pb or "
+        "FILE.pbtxt (cpsat); with auto, the suffix picks the format.",
+    ),
+    plot: Path | None = typer.Option(
+        None,
+        "--plot",
+        metavar="FILE.png|FILE.svg",
+        help="Also draw the plan as a PNG or SVG picture (needs matplotlib: the plot extra).",
     ),
     no_timing: bool = typer.Option(False, "--no-timing", help="Leave out build and solve times."),
+    progress: bool = typer.Option(
+        False,
+        "--progress",
+        help="A line per horizon on stderr (horizon, status, best value, bound, time) even when stderr is no terminal.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
-    from .backends import get_backend
+    from .backends import exporter
     from .planning.planner import Planner, Request
     from .render.plot import check_plot_path, render_plot
 
     with _reported():
-        backend = get_backend(solver)
-        suffixes = backend.export_suffixes
-        if export_model is not None and export_model.suffix.lower() not in suffixes:
-            raise InputError(f"--export-model with {backend.name} needs a {' or '.join(suffixes)} file name, got '{export_model}'")
+        writer = None
+        if export_model is not None:
+            try:
+                writer = exporter(solver, export_model.suffix)
+            except InputError as e:
+                raise InputError(f"{e}, got '{export_model}'") from None
         if plot is not None:
             check_plot_path(plot)
         mission, w = _load(spec, world, quiet)
-        request = Request(objective, horizon, max_horizon, backend.name, time_limit, formulation=formulation, gap=gap,
-                          always_solve=always_solve)
-        show = not quiet and sys.stderr.isatty()
-        with err.status("planning") if show else contextlib.nullcontext() as status:
-            progress = (lambda msg: status.update(msg)) if show else None
-            planner = Planner(mission, w, request, progress)
-            result = planner.plan()
-        if export_model is not None and planner.chosen is not None:
+        request = Request(
+            objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
+        )
+        show = not quiet and (progress or sys.stderr.isatty())
+        planner = Planner(mission, w, request, (lambda msg: err.print(f"itmp: {msg}", markup=False)) if show else None)
+        result = planner.plan()
+        if writer is not None and planner.chosen is not None:
             model = planner.export_model()
             try:
-                write_atomic_with(export_model, lambda tmp: planner.backend.export(model, tmp))
+                write_atomic_with(export_model, lambda tmp: writer.export(model, tmp))
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
@@ -168,18 +185,23 @@ def plan(
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
         if result.status == "feasible" and objective != "feasible" and limited and not quiet:
-            err.print(f"warning: the time limit stopped {backend.name} before it proved this plan optimal; another "
-                      "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)",
-                      markup=False)
+            err.print(
+                f"warning: the time limit stopped {result.solver} before it proved this plan optimal; another "
+                "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)",
+                markup=False,
+            )
         elif planner.search_cut_short is not None and not quiet:
-            err.print(f"warning: the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
-                      "horizon may still hold a better plan (optimality: horizon means this horizon only)", markup=False)
+            err.print(
+                f"warning: the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
+                "horizon may still hold a better plan (optimality: horizon means this horizon only)",
+                markup=False,
+            )
 
 
 @app.command()
 def check(
     spec: Path = typer.Argument(..., help="Mission file."),
-    world: Optional[Path] = typer.Argument(None, help="World file; when given, the names the mission uses are checked too."),
+    world: Path | None = typer.Argument(None, help="World file; when given, the names the mission uses are checked too."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Parse and validate; print the normalised formula."""
@@ -240,20 +262,30 @@ def _emit(text: str, output: Path | None) -> None:
 
 @app.command()
 def bench(
-    family: Optional[list[str]] = typer.Option(None, "--family", help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop."),
-    sizes: Optional[str] = typer.Option(None, help="Comma-separated sizes for every chosen family, e.g. 1,2,4."),
-    solver: Optional[list[str]] = typer.Option(None, "--solver", help="Solver to run (repeatable)."),
+    family: list[str] | None = typer.Option(
+        None, "--family", help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop."
+    ),
+    sizes: str | None = typer.Option(None, help="Comma-separated sizes for every chosen family, e.g. 1,2,4."),
+    solver: list[str] | None = typer.Option(None, "--solver", help="Solver to run (repeatable)."),
     baseline: str = typer.Option("cbc", help="Solver the ratio column compares against."),
-    formulation: Optional[list[str]] = typer.Option(None, "--formulation", help="Formulation of docs/encoding.md, e.g. tight or slides (repeatable; default tight)."),
-    time_limit: Optional[float] = typer.Option(None, min=0.01, help="Seconds per run (default: the preset's)."),
+    formulation: list[str] | None = typer.Option(
+        None, "--formulation", help="Formulation of docs/encoding.md, e.g. tight or slides (repeatable; default tight)."
+    ),
+    time_limit: float | None = typer.Option(None, min=0.01, help="Seconds per run (default: the preset's)."),
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver in every run, even where the exact-geometry plan meets the bound."
     ),
     quick: bool = typer.Option(False, "--quick", help="The small preset, about a minute on 2 cores (the default)."),
     full: bool = typer.Option(False, "--full", help="The large preset, about 25 minutes on 2 cores."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", help="Also write the report as FILE.csv or FILE.json (atomically)."),
-    plot_file: Optional[Path] = typer.Option(None, "--plot", metavar="FILE.png", help="Plot total time against size (needs matplotlib)."),
-    write_scenarios: Optional[Path] = typer.Option(None, metavar="DIR", help="Write the chosen instances as spec and world files, and run nothing."),
+    output: Path | None = typer.Option(
+        None, "--output", "-o", help="Also write the report as FILE.csv or FILE.json (atomically)."
+    ),
+    plot_file: Path | None = typer.Option(
+        None, "--plot", metavar="FILE.png", help="Plot total time against size (needs matplotlib)."
+    ),
+    write_scenarios: Path | None = typer.Option(
+        None, metavar="DIR", help="Write the chosen instances as spec and world files, and run nothing."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress on stderr."),
 ) -> None:
     """Plan generated scenario families with several solvers, each run in its own process, and report the times."""

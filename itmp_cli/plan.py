@@ -75,6 +75,8 @@ class Plan:
     solver: str
     solver_used: bool = True
     """False when exact geometry proved the plan optimal and the solver was not needed."""
+    chosen_by: str = "user"
+    """``user`` for a solver named with --solver, ``auto`` for the rule's choice."""
     build_ms: float = 0.0
     solve_ms: float = 0.0
     tasks: list[tuple[int, str]] = field(default_factory=list)
@@ -91,7 +93,7 @@ class Plan:
         return len(self.waypoints) - 1
 
     def to_json(self, timing: bool = True) -> dict[str, Any]:
-        solver: dict[str, Any] = {"name": self.solver, "used": self.solver_used}
+        solver: dict[str, Any] = {"chosen_by": self.chosen_by, "name": self.solver, "used": self.solver_used}
         if timing:
             solver["build_ms"] = round(self.build_ms, 1)
             solver["solve_ms"] = round(self.solve_ms, 1)
@@ -102,8 +104,11 @@ class Plan:
                 "value": rounded(self.objective_value),
                 "values": {kind: rounded(v) for kind, v in self.values.items()},
                 "bound": None if self.bound is None else rounded(self.bound),
-                **({} if self.refinement is None else {
-                    "gap": round(self.refinement["gap"], 6), "rounds": int(self.refinement["rounds"])}),
+                **(
+                    {}
+                    if self.refinement is None
+                    else {"gap": round(self.refinement["gap"], 6), "rounds": int(self.refinement["rounds"])}
+                ),
             },
             "optimality": self.optimality,
             "horizon": self.horizon,

@@ -58,7 +58,7 @@ class Interval(_Strict):
         return value
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Interval":
+    def _ordered(self) -> Interval:
         if self.lo >= self.hi:
             raise ValueError(f"inverted or empty interval [{self.lo:g}, {self.hi:g}]: lo must be below hi")
         return self
@@ -79,7 +79,7 @@ class Rect(_Strict):
     def strictly_contains(self, p: tuple[float, float]) -> bool:
         return self.x.lo < p[0] < self.x.hi and self.y.lo < p[1] < self.y.hi
 
-    def inflated(self, by: float) -> "Rect":
+    def inflated(self, by: float) -> Rect:
         return Rect(x=Interval(lo=self.x.lo - by, hi=self.x.hi + by), y=Interval(lo=self.y.lo - by, hi=self.y.hi + by))
 
 
@@ -127,7 +127,7 @@ class World(_Strict):
     regions: dict[str, Rect] = {}
 
     @model_validator(mode="after")
-    def _consistent(self) -> "World":
+    def _consistent(self) -> World:
         seen_ids: set[int] = set()
         for i, o in enumerate(self.objects):
             if o.id in seen_ids:
@@ -207,9 +207,7 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
             if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key!r}", key_node.start_mark
-                )
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 

@@ -42,12 +42,24 @@ MODULES = {_module_name(p): _imports(p) for p in sorted(PACKAGE.rglob("*.py"))}
 
 RULES = [
     # (modules the rule is about, prefixes they must not import, why)
-    ("itmp_cli.check", ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends"), "the checker shares no code with the encoder"),
+    (
+        "itmp_cli.check",
+        ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends"),
+        "the checker shares no code with the encoder",
+    ),
     ("itmp_cli.check.verify", ("itmp_cli.oracle",), "the encoder's side rule lives in oracle/; the checker has its own test"),
     ("itmp_cli.oracle", ("itmp_cli.backends", "itmp_cli.model", "itmp_cli.planning"), "exact geometry needs no solver"),
     ("itmp_cli.model", ("itmp_cli.planning", "itmp_cli.backends", "itmp_cli.check"), "the model knows no solver and no search"),
-    ("itmp_cli.backends", ("itmp_cli.planning", "itmp_cli.check", "itmp_cli.oracle", "itmp_cli.model.encoder"), "a back end sees only model.core"),
-    ("itmp_cli.spec", ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends", "itmp_cli.oracle", "itmp_cli.check"), "the language stands alone"),
+    (
+        "itmp_cli.backends",
+        ("itmp_cli.planning", "itmp_cli.check", "itmp_cli.oracle", "itmp_cli.model.encoder"),
+        "a back end sees only model.core",
+    ),
+    (
+        "itmp_cli.spec",
+        ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends", "itmp_cli.oracle", "itmp_cli.check"),
+        "the language stands alone",
+    ),
     ("itmp_cli.render", ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends"), "renderers read a plan's JSON form"),
     ("itmp_cli", ("itmp_cli.cli",), "nothing imports the command line"),
 ]

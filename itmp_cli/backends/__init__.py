@@ -5,21 +5,27 @@ from __future__ import annotations
 import subprocess
 import warnings
 from importlib import metadata
-from typing import TYPE_CHECKING
 
 from ..errors import InputError
+from ..model.core import Model
 from .base import Backend, Result, Status
 
-if TYPE_CHECKING:
-    from .milp import MilpBackend
-    from .smt import SmtBackend
-
-SOLVERS = ("cbc", "highs", "z3")
+SOLVERS = ("cbc", "highs", "z3", "cpsat")
 """Always installed with itmp; any other solver PuLP finds on the machine works too, by its PuLP name."""
+AUTO = "auto"
+"""The default: no solver when exact geometry settles the mission, else the one ``choose`` names."""
 
 _PULP_NAMES = {"pulp_cbc_cmd": "cbc", "highs": "highs"}
 """PuLP's names for the solvers of SOLVERS (matched case-insensitively)."""
-ALIASES = {"glpk": "GLPK_CMD", "scip": "SCIP_CMD", "gurobi": "GUROBI", "cplex": "CPLEX_CMD", "xpress": "XPRESS", "mosek": "MOSEK", "copt": "COPT"}
+ALIASES = {
+    "glpk": "GLPK_CMD",
+    "scip": "SCIP_CMD",
+    "gurobi": "GUROBI",
+    "cplex": "CPLEX_CMD",
+    "xpress": "XPRESS",
+    "mosek": "MOSEK",
+    "copt": "COPT",
+}
 """Short names for PuLP's solver classes."""
 
 
@@ -30,28 +36,77 @@ def _other_pulp_solvers() -> list[str]:
     return sorted({s for s in pulp.listSolvers(onlyAvailable=True) if s.lower() not in _PULP_NAMES})
 
 
-def get_backend(name: str) -> MilpBackend | SmtBackend:
-    """The back end for a solver name: one of SOLVERS, an alias, or an available PuLP solver (any case)."""
-    from .milp import MilpBackend
+def solver_name(name: str) -> str:
+    """The canonical name of a solver: ``auto``, one of SOLVERS, or an available PuLP solver's class name.
 
+    Only a name outside SOLVERS asks PuLP (and so loads it); InputError lists what is available.
+    """
     key = name.strip().lower()
     key = _PULP_NAMES.get(key, key)
-    if key == "z3":
-        from .smt import SmtBackend
-
-        return SmtBackend()
-    if key in SOLVERS:
-        return MilpBackend(key)
+    if key == AUTO or key in SOLVERS:
+        return key
     others = _other_pulp_solvers()
     wanted = ALIASES.get(key, key).lower()
     for pulp_name in others:
         if pulp_name.lower() == wanted:
-            return MilpBackend(pulp_name)
-    raise InputError(f"unknown or unavailable solver '{name}'; available here: {', '.join([*SOLVERS, *others])}")
+            return pulp_name
+    raise InputError(f"unknown or unavailable solver '{name}'; available here: {', '.join([AUTO, *SOLVERS, *others])}")
+
+
+def get_backend(name: str) -> Backend:
+    """The back end for a solver name (see ``solver_name``); its library is loaded now."""
+    key = solver_name(name)
+    if key == AUTO:
+        raise ValueError("'auto' names a rule, not a back end: use choose(model)")
+    if key == "z3":
+        from .smt import SmtBackend
+
+        return SmtBackend()
+    if key == "cpsat":
+        from .cpsat import CpSatBackend
+
+        return CpSatBackend()
+    from .milp import MilpBackend
+
+    return MilpBackend(key)
+
+
+EXPORTERS = {".lp": "cbc", ".mps": "cbc", ".smt2": "z3", ".pb": "cpsat", ".pbtxt": "cpsat"}
+"""The back end that writes each export format when the solver is ``auto``."""
+
+
+def exporter(solver: str, suffix: str) -> Backend:
+    """The back end that writes ``--export-model`` for a solver: the solver's own, or for ``auto`` the
+    one whose format the suffix names; InputError when the suffix fits neither."""
+    suffix = suffix.lower()
+    if solver_name(solver) == AUTO:
+        if suffix not in EXPORTERS:
+            raise InputError(f"--export-model needs a file name ending in {', '.join(EXPORTERS)}")
+        return get_backend(EXPORTERS[suffix])
+    backend = get_backend(solver)
+    if suffix not in backend.export_suffixes:
+        raise InputError(f"--export-model with {backend.name} needs a {' or '.join(backend.export_suffixes)} file name")
+    return backend
+
+
+def choose(model: Model) -> tuple[str, str]:
+    """The rule of ``--solver auto`` for a model: (solver name, why), the same for the same model.
+
+    CP-SAT where it solves the model exactly (every grid-exact model whose numbers fit its integer
+    grid: go-to and pick-and-drop missions, difference constraints); HiGHS otherwise (Euclidean
+    objectives, relations over several coordinates). docs/benchmarks.md has the measurements.
+    """
+    from .cpsat import CpSatBackend
+
+    reason = CpSatBackend().decline_reason(model)
+    if reason is None:
+        return "cpsat", "an exact integer model"
+    return "highs", f"CP-SAT declines the model: {reason}"
 
 
 def available_solvers() -> list[tuple[str, str]]:
     """(name, version) of every solver usable on this machine, sorted by name."""
+    import ortools
     import pulp
     import z3
 
@@ -59,6 +114,7 @@ def available_solvers() -> list[tuple[str, str]]:
         ("cbc", _cbc_version() or f"bundled with PuLP {pulp.__version__}"),
         ("highs", metadata.version("highspy")),
         ("z3", z3.get_version_string()),
+        ("cpsat", ortools.__version__),
     ]
     found += [(other, f"through PuLP {pulp.__version__}") for other in _other_pulp_solvers()]
     return sorted(found, key=lambda entry: entry[0].lower())
@@ -81,4 +137,16 @@ def _cbc_version() -> str | None:
     return None
 
 
-__all__ = ["Backend", "Result", "Status", "SOLVERS", "ALIASES", "available_solvers", "get_backend"]
+__all__ = [
+    "AUTO",
+    "ALIASES",
+    "Backend",
+    "Result",
+    "SOLVERS",
+    "Status",
+    "available_solvers",
+    "choose",
+    "exporter",
+    "get_backend",
+    "solver_name",
+]

@@ -8,8 +8,8 @@ import os
 import sys
 import time
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import pulp
 
@@ -81,8 +81,10 @@ class Lowering:
         if global_m is not None:
             lo, hi = min(lo, -global_m), max(hi, global_m)
         column = pv[lit.var]
-        for applies, m, sense in ((Sense.GE is not con.sense and hi > 0, hi, pulp.LpConstraintLE),
-                                  (Sense.LE is not con.sense and lo < 0, lo, pulp.LpConstraintGE)):
+        for applies, m, sense in (
+            (Sense.GE is not con.sense and hi > 0, hi, pulp.LpConstraintLE),
+            (Sense.LE is not con.sense and lo < 0, lo, pulp.LpConstraintGE),
+        ):
             if not applies:
                 continue
             # expr - M (1 - l) (sense) 0, with l = column or 1 - column
@@ -180,7 +182,6 @@ class MilpBackend:
                 prob.writeMPS(path)
             else:
                 prob.writeLP(path)
-
 
 
 def _status(prob: pulp.LpProblem) -> Status:

@@ -75,7 +75,9 @@ class Lowering:
                 self.reals[v] = z3.Real(name)
                 lo, hi = _number(_exact(v.lo)), _number(_exact(v.hi))
                 lines.append(f"(declare-const {symbol} Real)")
-                lines.append(f"(assert (= {symbol} {lo}))" if v.lo == v.hi else f"(assert (and (<= {lo} {symbol}) (<= {symbol} {hi})))")
+                lines.append(
+                    f"(assert (= {symbol} {lo}))" if v.lo == v.hi else f"(assert (and (<= {lo} {symbol}) (<= {symbol} {hi})))"
+                )
         lines += [f"(assert {self.constraint(c)})" for c in model.constraints]
         lines += [f"(assert (=> {self.literal(i.literal)} {self.constraint(i.constraint)}))" for i in model.implications]
         lines += [f"(assert {self._clause(c.literals)})" for c in model.clauses]
@@ -218,7 +220,13 @@ class SmtBackend:
         return lowering, engine
 
     def read_back(
-        self, lowering: Lowering, engine: z3.Optimize | z3.Solver, answer: z3.CheckSatResult, model: Model, optimise: bool, started: float
+        self,
+        lowering: Lowering,
+        engine: z3.Optimize | z3.Solver,
+        answer: z3.CheckSatResult,
+        model: Model,
+        optimise: bool,
+        started: float,
     ) -> Result:
         found = self._model(engine) if answer != z3.unsat else None
         if answer == z3.unknown and found is not None:
@@ -257,4 +265,3 @@ class SmtBackend:
             raise InputError(f"the z3 back end exports SMT-LIB2 only: use a .smt2 file name, got '{path}'")
         lowering = Lowering(model)
         Path(path).write_text(lowering.text + lowering.objective_text() + "(check-sat)\n(get-objectives)\n", encoding="utf-8")
-

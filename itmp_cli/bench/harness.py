@@ -37,8 +37,26 @@ TIMEOUT_SLACK_S = 20.0
 """The parent's wall-clock timeout is ``limit · factor + slack``: room for start-up, model building and the check."""
 
 COLUMNS = (
-    "family", "size", "instance", "solver", "formulation", "status", "objective", "bound", "matches_bound",
-    "optimality", "horizon", "solver_used", "binaries", "constraints", "build_ms", "solve_ms", "total_ms", "import_ms", "ratio", "message",
+    "family",
+    "size",
+    "instance",
+    "solver",
+    "formulation",
+    "status",
+    "objective",
+    "bound",
+    "matches_bound",
+    "optimality",
+    "horizon",
+    "solver_used",
+    "binaries",
+    "constraints",
+    "build_ms",
+    "solve_ms",
+    "total_ms",
+    "import_ms",
+    "ratio",
+    "message",
 )
 """The report's columns, in order (docs/benchmarks.md describes each)."""
 REFERENCE = "z3-direct"
@@ -144,10 +162,10 @@ def run_reference(family: str, size: int, time_limit: float) -> dict[str, Any]:
     """The straightforward Z3 model of a go-to instance, at the horizon of the first plan (which the
     planner's search starts from); only its model building and solving are timed."""
     from ..oracle.firstplan import geometric_plan
-    from .reference_z3 import solve_goto
-    from .scenarios import generate
     from ..spec import ast, parse_formula
     from ..world import World
+    from .reference_z3 import solve_goto
+    from .scenarios import generate
 
     scenario = generate(family, size)
     if scenario.mission.strip() != GOTO_MISSION:
@@ -158,26 +176,41 @@ def run_reference(family: str, size: int, time_limit: float) -> dict[str, Any]:
         return {"status": "error", "message": "no first plan to take the horizon from"}
     horizon = len(found[0]) - 1
     result = solve_goto(world, world.locations["goal"], horizon, time_limit)
-    return {"status": result.status, "message": "", "objective": result.objective, "horizon": horizon,
-            "build_ms": round(result.build_ms, 1), "solve_ms": round(result.solve_ms, 1),
-            "total_ms": round(result.build_ms + result.solve_ms, 1), "import_ms": 0.0}
+    return {
+        "status": result.status,
+        "message": "",
+        "objective": result.objective,
+        "horizon": horizon,
+        "build_ms": round(result.build_ms, 1),
+        "solve_ms": round(result.solve_ms, 1),
+        "total_ms": round(result.build_ms + result.solve_ms, 1),
+        "import_ms": 0.0,
+    }
 
 
-def run_one(family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False) -> dict[str, Any]:
+def run_one(
+    family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False
+) -> dict[str, Any]:
     """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
     if solver == REFERENCE:
         return run_reference(family, size, time_limit)
     from ..backends import Status, get_backend
     from ..planning.planner import Planner, Request
-    from .scenarios import generate
     from ..spec import ast, parse_formula
     from ..world import World
+    from .scenarios import generate
 
     scenario = generate(family, size)
     mission = ast.Mission(parse_formula(scenario.mission, f"{scenario.name}.ltl"), f"{scenario.name}.ltl")
     world = World.model_validate(scenario.world)
-    request = Request(objective="manhattan", max_horizon=MAX_HORIZON, solver=solver, time_limit=time_limit,
-                      formulation=formulation, always_solve=always_solve)
+    request = Request(
+        objective="manhattan",
+        max_horizon=MAX_HORIZON,
+        solver=solver,
+        time_limit=time_limit,
+        formulation=formulation,
+        always_solve=always_solve,
+    )
     row: dict[str, Any] = {"status": None, "message": ""}
     planner: Planner | None = None
     loading = time.perf_counter()
@@ -229,21 +262,27 @@ def child_main(argv: Sequence[str]) -> int:
 # --------------------------------------------------------------------------- the harness, in the parent
 
 
-def run_isolated(family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False) -> dict[str, Any]:
+def run_isolated(
+    family: str, size: int, solver: str, formulation: str, time_limit: float, always_solve: bool = False
+) -> dict[str, Any]:
     """One run in a fresh interpreter, killed with everything it started if it overruns its wall-clock timeout."""
     command = [sys.executable, "-m", "itmp_cli.bench", "--one", family, str(size), solver, formulation, repr(time_limit)]
     command += ["--always-solve"] if always_solve else []
     timeout = time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S
     started = time.perf_counter()
     # A session of its own: CBC runs as a grandchild, and a timeout must not leave it running beside the next run.
-    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
-                          text=True, start_new_session=True) as child:
+    with subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True, start_new_session=True
+    ) as child:
         try:
             stdout, stderr = child.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             _kill_group(child)
-            return {"status": "timeout", "total_ms": round((time.perf_counter() - started) * 1000, 1),
-                    "message": f"killed after {timeout:g} s of wall clock"}
+            return {
+                "status": "timeout",
+                "total_ms": round((time.perf_counter() - started) * 1000, 1),
+                "message": f"killed after {timeout:g} s of wall clock",
+            }
         except BaseException:  # Ctrl-C reaches only our process group: take the run down with us
             _kill_group(child)
             raise
@@ -316,15 +355,36 @@ def render_table(rows: list[dict[str, Any]], config: Config) -> str:
     title = f"itmp bench: time limit {config.time_limit:g} s, ratio against {config.baseline}"
     title += ", solver called in every run" if config.always_solve else ""
     table = Table(title=title, title_justify="left")
-    headings = ("family", "size", "solver", "formulation", "status", "objective", "binaries", "constraints",
-                "build ms", "solve ms", "total ms", "ratio")
+    headings = (
+        "family",
+        "size",
+        "solver",
+        "formulation",
+        "status",
+        "objective",
+        "binaries",
+        "constraints",
+        "build ms",
+        "solve ms",
+        "total ms",
+        "ratio",
+    )
     for heading in headings:
         table.add_column(heading, justify="left" if heading in ("family", "solver", "formulation", "status") else "right")
     for r in rows:
         table.add_row(
-            r["family"], str(r["size"]), r["solver"], r["formulation"], r["status"], _number(r["objective"]),
-            _number(r["binaries"]), _number(r["constraints"]), _ms(r["build_ms"]), _ms(r["solve_ms"]),
-            _ms(r["total_ms"]), "" if r["ratio"] is None else f"{r['ratio']:.2f}",
+            r["family"],
+            str(r["size"]),
+            r["solver"],
+            r["formulation"],
+            r["status"],
+            _number(r["objective"]),
+            _number(r["binaries"]),
+            _number(r["constraints"]),
+            _ms(r["build_ms"]),
+            _ms(r["solve_ms"]),
+            _ms(r["total_ms"]),
+            "" if r["ratio"] is None else f"{r['ratio']:.2f}",
         )
     return plain_text(table)
 
@@ -333,9 +393,13 @@ def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:
     """The report file's text: CSV or JSON, chosen by the suffix."""
     suffix = path.suffix.lower()
     if suffix == ".json":
-        settings = {"time_limit_s": config.time_limit, "baseline": config.baseline, "max_horizon": MAX_HORIZON,
-                    "always_solve": config.always_solve,
-                    "timeout_s": config.time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S}
+        settings = {
+            "time_limit_s": config.time_limit,
+            "baseline": config.baseline,
+            "max_horizon": MAX_HORIZON,
+            "always_solve": config.always_solve,
+            "timeout_s": config.time_limit * TIMEOUT_FACTOR + TIMEOUT_SLACK_S,
+        }
         return json.dumps({"settings": settings, "runs": rows}, indent=2) + "\n"
     if suffix == ".csv":
         out = io.StringIO()
@@ -349,7 +413,9 @@ def report_text(rows: list[dict[str, Any]], config: Config, path: Path) -> str:
 def require_matplotlib() -> None:
     """Fail before an hour of runs, not after, when --plot cannot be honoured."""
     if importlib.util.find_spec("matplotlib") is None:
-        raise InputError("--plot needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)")
+        raise InputError(
+            "--plot needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)"
+        )
 
 
 def plot(rows: list[dict[str, Any]], path: Path) -> None:
@@ -368,7 +434,9 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     for ax, family in zip(axes.flat, families):
         mine = [r for r in rows if r["family"] == family and r["total_ms"]]
         for key in dict.fromkeys((r["solver"], r["formulation"]) for r in mine):
-            series = sorted((r["size"], r["total_ms"], r["status"] in SETTLED) for r in mine if (r["solver"], r["formulation"]) == key)
+            series = sorted(
+                (r["size"], r["total_ms"], r["status"] in SETTLED) for r in mine if (r["solver"], r["formulation"]) == key
+            )
             label = f"{key[0]} ({key[1]})" if several_formulations else key[0]
             (line,) = ax.plot([s for s, _, _ in series], [t for _, t, _ in series], marker="o", label=label)
             unfinished = [(s, t) for s, t, ok in series if not ok]
@@ -380,7 +448,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
         ax.set_xlabel("size")
         ax.set_ylabel("total ms")
         ax.legend(fontsize="small")
-    for ax in list(axes.flat)[len(families):]:
+    for ax in list(axes.flat)[len(families) :]:
         ax.set_visible(False)
     figure.suptitle("itmp bench: total time per run (× = not proven: limit, timeout or failure)")
     figure.tight_layout()
@@ -393,5 +461,3 @@ def _ms(value: float | None) -> str:
 
 def _number(value: float | None) -> str:
     return "" if value is None else format_number(round(value, 3))
-
-

@@ -41,10 +41,14 @@ def solve_goto(world: World, goal: Pt, horizon: int, time_limit: float | None) -
     for k in range(1, horizon + 1):
         opt.add(x[k] >= ws.x.lo, x[k] <= ws.x.hi, y[k] >= ws.y.lo, y[k] <= ws.y.hi)
         for _, r in world.inflated_obstacles():
-            opt.add(z3.Or(
-                z3.And(x[k - 1] <= r.x.lo, x[k] <= r.x.lo), z3.And(x[k - 1] >= r.x.hi, x[k] >= r.x.hi),
-                z3.And(y[k - 1] <= r.y.lo, y[k] <= r.y.lo), z3.And(y[k - 1] >= r.y.hi, y[k] >= r.y.hi),
-            ))
+            opt.add(
+                z3.Or(
+                    z3.And(x[k - 1] <= r.x.lo, x[k] <= r.x.lo),
+                    z3.And(x[k - 1] >= r.x.hi, x[k] >= r.x.hi),
+                    z3.And(y[k - 1] <= r.y.lo, y[k] <= r.y.lo),
+                    z3.And(y[k - 1] >= r.y.hi, y[k] >= r.y.hi),
+                )
+            )
     opt.add(z3.Or([z3.And(x[k] == goal[0], y[k] == goal[1]) for k in range(1, horizon + 1)]))
     length = z3.Sum([z3.Abs(v[k] - v[k - 1]) for v in (x, y) for k in range(1, horizon + 1)])
     handle = opt.minimize(length)

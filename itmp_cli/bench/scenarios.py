@@ -17,8 +17,8 @@ from typing import Any
 import yaml
 
 from ..errors import InputError
-from ..oracle.geometry import free, manhattan_shortest_path
 from ..io_util import write_atomic
+from ..oracle.geometry import free, manhattan_shortest_path
 from ..world import Interval, Rect, pose_offset
 
 ROOM = 10_000
@@ -287,4 +287,3 @@ def _obstacle(name: str, x: list[int], y: list[int]) -> dict[str, Any]:
 
 def _rect(x: list[float], y: list[float]) -> Rect:
     return Rect(x=Interval(lo=x[0], hi=x[1]), y=Interval(lo=y[0], hi=y[1]))
-

@@ -5,9 +5,9 @@ from __future__ import annotations
 import re
 
 from ..errors import SourceLocation, SpecError
+from ..oracle.geometry import manhattan_shortest_path
 from ..spec import ast
 from ..spec.format import format_formula, format_point
-from ..oracle.geometry import manhattan_shortest_path
 from ..world import HOME, World
 
 
@@ -31,7 +31,9 @@ def check_references(mission: ast.Mission, world: World, text: str) -> None:
     locations, regions = mission.names()
     for name in sorted(locations - set(world.locations) - {HOME}):
         have = ", ".join(sorted(world.locations)) or "none"
-        raise SpecError(f"unknown location '{name}' (the world's locations: {have}, and home)", _locate(text, mission.source, name))
+        raise SpecError(
+            f"unknown location '{name}' (the world's locations: {have}, and home)", _locate(text, mission.source, name)
+        )
     for name in sorted(regions - set(world.regions)):
         have = ", ".join(sorted(world.regions)) or "none"
         raise SpecError(f"unknown region '{name}' (the world's regions: {have})", _locate(text, mission.source, name))

@@ -145,7 +145,9 @@ def _read_trace(plan: Any) -> _Trace:
     kinds = str(objective.get("kind", "")).split(",") if isinstance(objective, dict) else []
     if not kinds or any(kind not in OBJECTIVE_KINDS for kind in kinds):
         names = " | ".join(OBJECTIVE_KINDS)
-        raise PlanFormatError(-1, f"objective must be {{kind: {names} (or a comma-separated sequence), value}}, got {objective!r}")
+        raise PlanFormatError(
+            -1, f"objective must be {{kind: {names} (or a comma-separated sequence), value}}, got {objective!r}"
+        )
     value = _number(objective.get("value"), -1, "objective.value")
     raw_values = objective.get("values", {kinds[0]: value})
     if not isinstance(raw_values, dict) or set(raw_values) - set(kinds):
@@ -153,8 +155,9 @@ def _read_trace(plan: Any) -> _Trace:
     values = {kind: _number(v, -1, f"objective.values.{kind}") for kind, v in raw_values.items()}
     values.setdefault(kinds[0], value)
     if values[kinds[0]] != value:
-        raise PlanFormatError(-1, f"objective.value must be the value of the first criterion, "
-                                  f"{format_number(values[kinds[0]])} in objective.values")
+        raise PlanFormatError(
+            -1, f"objective.value must be the value of the first criterion, {format_number(values[kinds[0]])} in objective.values"
+        )
     return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value, values)
 
 
@@ -196,23 +199,38 @@ def _check_start(trace: _Trace, world: World) -> list[Violation]:
     first, robot = trace.states[0], world.robot
     found: list[Violation] = []
     if not _close(first.position, robot.start) or not _same_heading(first.theta, robot.heading):
-        found.append(Violation(0, "primitive", f"waypoint 0 is {format_point(first.position)} facing {_deg(first.theta)}, "
-                                               f"not the start {format_point(robot.start)} facing {_deg(robot.heading)}"))
+        found.append(
+            Violation(
+                0,
+                "primitive",
+                f"waypoint 0 is {format_point(first.position)} facing {_deg(first.theta)}, "
+                f"not the start {format_point(robot.start)} facing {_deg(robot.heading)}",
+            )
+        )
     if first.carrying is not None:
-        found.append(Violation(0, "primitive", f"waypoint 0 is {_holding(first.carrying)}; the robot starts "
-                                               "empty-handed"))
+        found.append(Violation(0, "primitive", f"waypoint 0 is {_holding(first.carrying)}; the robot starts empty-handed"))
     for o in world.objects:
         if not _close(first.objects[o.id], o.position):
-            found.append(Violation(0, "object", f"object {o.id} starts at {format_point(first.objects[o.id])}, "
-                                                f"not at its world position {format_point(o.position)}"))
+            found.append(
+                Violation(
+                    0,
+                    "object",
+                    f"object {o.id} starts at {format_point(first.objects[o.id])}, "
+                    f"not at its world position {format_point(o.position)}",
+                )
+            )
     return found
 
 
 def _check_workspace(trace: _Trace, world: World) -> list[Violation]:
     ws = world.workspace
     return [
-        Violation(s.k, "workspace", f"the robot at {format_point(s.position)} (k={s.k}) is outside the workspace "
-                                    f"x in [{ws.x.lo:g}, {ws.x.hi:g}], y in [{ws.y.lo:g}, {ws.y.hi:g}]")
+        Violation(
+            s.k,
+            "workspace",
+            f"the robot at {format_point(s.position)} (k={s.k}) is outside the workspace "
+            f"x in [{ws.x.lo:g}, {ws.x.hi:g}], y in [{ws.y.lo:g}, {ws.y.hi:g}]",
+        )
         for s in trace.states
         if not ws.contains(s.position, margin=TOLERANCE)
     ]
@@ -240,10 +258,15 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
             lo = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE)
             hi = (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
             if _enters_open_box(prev.position, cur.position, lo, hi):
-                found.append(Violation(cur.k, "collision",
-                                       f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
-                                       f"to {format_point(cur.position)} crosses obstacle '{name}' inflated by "
-                                       f"the clearance {world.robot.clearance:g}"))
+                found.append(
+                    Violation(
+                        cur.k,
+                        "collision",
+                        f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
+                        f"to {format_point(cur.position)} crosses obstacle '{name}' inflated by "
+                        f"the clearance {world.robot.clearance:g}",
+                    )
+                )
     return found
 
 
@@ -252,18 +275,20 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     problems: list[str] = []
     if cur.primitive == Primitive.GOTO:
         if not _heading_in(cur.theta, world.headings()):
-            problems.append(f"ends facing {_deg(cur.theta)}, outside the heading set "
-                            f"{{{', '.join(_deg(h) for h in world.headings())}}}")
+            problems.append(
+                f"ends facing {_deg(cur.theta)}, outside the heading set {{{', '.join(_deg(h) for h in world.headings())}}}"
+            )
         if cur.target is not None and not _close(cur.target, cur.position):
             problems.append(f"names target {format_point(cur.target)} but ends at {format_point(cur.position)}")
     else:
         if not _close(prev.position, cur.position):
-            problems.append(f"moves the robot from {format_point(prev.position)} to {format_point(cur.position)}; only GoTo moves")
+            problems.append(
+                f"moves the robot from {format_point(prev.position)} to {format_point(cur.position)}; only GoTo moves"
+            )
         if not _same_heading(prev.theta, cur.theta):
             problems.append(f"turns the robot from {_deg(prev.theta)} to {_deg(cur.theta)}; only GoTo turns")
     if cur.primitive in (Primitive.GOTO, Primitive.STAY) and prev.carrying != cur.carrying:
-        problems.append(f"changes what the robot holds: {_holding(prev.carrying)} before, "
-                        f"{_holding(cur.carrying)} after")
+        problems.append(f"changes what the robot holds: {_holding(prev.carrying)} before, {_holding(cur.carrying)} after")
     if cur.primitive not in HANDLING:
         return problems
     j = cur.object
@@ -271,14 +296,17 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
         return problems + [f"handles object {j}, which the world does not have"]
     approach = world.object(j).approach
     if not _heading_in(prev.theta, approach):
-        problems.append(f"faces {_deg(prev.theta)}, not a heading of object {j}'s approach list "
-                        f"[{', '.join(_deg(h) for h in approach)}]")
+        problems.append(
+            f"faces {_deg(prev.theta)}, not a heading of object {j}'s approach list [{', '.join(_deg(h) for h in approach)}]"
+        )
     if cur.primitive == Primitive.PICKUP:
         if prev.carrying is not None:
             problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
         if not _close(_front(prev, world), prev.objects[j]):
-            problems.append(f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world))} "
-                            f"but the object is at {format_point(prev.objects[j])}")
+            problems.append(
+                f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world))} "
+                f"but the object is at {format_point(prev.objects[j])}"
+            )
         if cur.carrying != j:
             problems.append(f"ends {_holding(cur.carrying)} instead of carrying object {j}")
         put = prev.objects[j]
@@ -297,8 +325,10 @@ def _check_steps(trace: _Trace, world: World) -> list[Violation]:
     found: list[Violation] = []
     for prev, cur in zip(trace.states, trace.states[1:]):
         label = cur.primitive if cur.object is None else f"{cur.primitive}[{cur.object}]"
-        found += [Violation(cur.k, "primitive", f"step {prev.k} -> {cur.k} ({label}) {problem}")
-                  for problem in _step_problems(prev, cur, world)]
+        found += [
+            Violation(cur.k, "primitive", f"step {prev.k} -> {cur.k} ({label}) {problem}")
+            for problem in _step_problems(prev, cur, world)
+        ]
     return found
 
 
@@ -307,16 +337,28 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
     found: list[Violation] = []
     for s in trace.states:
         if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world)):
-            found.append(Violation(s.k, "object", f"object {s.carrying} is carried at k={s.k}, so it must be at "
-                                                  f"{format_point(_front(s, world))}, but it is at "
-                                                  f"{format_point(s.objects[s.carrying])}"))
+            found.append(
+                Violation(
+                    s.k,
+                    "object",
+                    f"object {s.carrying} is carried at k={s.k}, so it must be at "
+                    f"{format_point(_front(s, world))}, but it is at "
+                    f"{format_point(s.objects[s.carrying])}",
+                )
+            )
     for prev, cur in zip(trace.states, trace.states[1:]):
         for o in world.objects:
             held_throughout = prev.carrying == o.id == cur.carrying
             if not held_throughout and not _close(prev.objects[o.id], cur.objects[o.id]):
-                found.append(Violation(cur.k, "object", f"object {o.id} moves from {format_point(prev.objects[o.id])} to "
-                                                        f"{format_point(cur.objects[o.id])} in step {prev.k} -> {cur.k} "
-                                                        "without being carried"))
+                found.append(
+                    Violation(
+                        cur.k,
+                        "object",
+                        f"object {o.id} moves from {format_point(prev.objects[o.id])} to "
+                        f"{format_point(cur.objects[o.id])} in step {prev.k} -> {cur.k} "
+                        "without being carried",
+                    )
+                )
     return found
 
 
@@ -336,8 +378,13 @@ def _check_objective(trace: _Trace) -> list[Violation]:
     for kind, reported in sorted(trace.objective_values.items()):
         actual = _criterion(trace, kind)
         if abs(reported - actual) > TOLERANCE * (trace.horizon + 1):
-            found.append(Violation(-1, "objective", f"the plan reports {kind} {format_number(reported)}"
-                                                    f" but its waypoints give {format_number(round(actual, 3))}"))
+            found.append(
+                Violation(
+                    -1,
+                    "objective",
+                    f"the plan reports {kind} {format_number(reported)} but its waypoints give {format_number(round(actual, 3))}",
+                )
+            )
     return found
 
 
@@ -435,8 +482,10 @@ class _Evaluator:
                 return _close(s.position, self._point(HOME))
             case ast.In(region):
                 rect = self.world.regions[region]
-                return all(_RELATIONS[">="](v - iv.lo, TOLERANCE) and _RELATIONS["<="](v - iv.hi, TOLERANCE)
-                           for v, iv in ((s.x, rect.x), (s.y, rect.y)))
+                return all(
+                    _RELATIONS[">="](v - iv.lo, TOLERANCE) and _RELATIONS["<="](v - iv.hi, TOLERANCE)
+                    for v, iv in ((s.x, rect.x), (s.y, rect.y))
+                )
             case ast.Relation(lhs, op, rhs):
                 return _RELATIONS[op](self._value(lhs, k) - self._value(rhs, k), _tolerance(lhs - rhs))
             case ast.Not(arg):
@@ -460,14 +509,15 @@ class _Evaluator:
             case ast.Eventually(arg, bound):
                 return any(holds(arg, i) for i in self._window(k, bound))
             case ast.Until(ast.Task() as task, right, bound):
-                return any(holds(task, i) and any(holds(right, j) for j in self._after(i, bound))
-                           for i in range(k, self.last + 1))
+                return any(
+                    holds(task, i) and any(holds(right, j) for j in self._after(i, bound)) for i in range(k, self.last + 1)
+                )
             case ast.Until(left, right, bound):
-                return any(holds(right, i) and all(holds(left, j) for j in range(k, i))
-                           for i in self._window(k, bound))
+                return any(holds(right, i) and all(holds(left, j) for j in range(k, i)) for i in self._window(k, bound))
             case ast.Since(left, right, bound):
-                return any(holds(right, i) and all(holds(left, j) for j in range(i + 1, k + 1))
-                           for i in self._past_window(k, bound))
+                return any(
+                    holds(right, i) and all(holds(left, j) for j in range(i + 1, k + 1)) for i in self._past_window(k, bound)
+                )
         raise TypeError(f"no meaning for formula node {node!r}")
 
     def explain(self, node: ast.Formula, k: int) -> tuple[int, str]:
@@ -497,8 +547,10 @@ class _Evaluator:
         rest, first = chain.right, achieved[0]
         if chain.bound is not None:
             at = ", ".join(map(str, achieved))
-            return first, (f"task chain: {format_formula(rest)} never holds within [{chain.bound.lo}, "
-                           f"{chain.bound.hi}] steps after {task} (achieved at k={at})")
+            return first, (
+                f"task chain: {format_formula(rest)} never holds within [{chain.bound.lo}, "
+                f"{chain.bound.hi}] steps after {task} (achieved at k={at})"
+            )
         if _is_chain(rest):
             return self._explain_chain(rest, first + 1, (task, first))
         verb = "is never achieved" if isinstance(rest, ast.Task) else "never holds"
@@ -519,18 +571,30 @@ def _check_spec(formula: ast.Formula, trace: _Trace, world: World) -> list[Viola
 def _blocking_problems(formula: ast.Formula, world: World, trace: _Trace) -> list[Violation]:
     """Mismatches between plan, world and mission under which the other checks cannot even look things up."""
     ids = {o.id for o in world.objects}
-    found = [Violation(s.k, "object", f"waypoint {s.k} lists objects {sorted(s.objects)}, the world has {sorted(ids)}")
-             for s in trace.states if set(s.objects) != ids]
-    found += [Violation(s.k, "object", f"waypoint {s.k} carries object {s.carrying}, which the world does not have")
-              for s in trace.states if s.carrying is not None and s.carrying not in ids]
+    found = [
+        Violation(s.k, "object", f"waypoint {s.k} lists objects {sorted(s.objects)}, the world has {sorted(ids)}")
+        for s in trace.states
+        if set(s.objects) != ids
+    ]
+    found += [
+        Violation(s.k, "object", f"waypoint {s.k} carries object {s.carrying}, which the world does not have")
+        for s in trace.states
+        if s.carrying is not None and s.carrying not in ids
+    ]
     mission = ast.Mission(formula)
     locations, regions = mission.names()
-    found += [Violation(-1, "spec", f"the mission mentions object {j}, which the world does not have")
-              for j in sorted(mission.objects() - ids)]
-    found += [Violation(-1, "spec", f"the mission mentions location '{name}', which the world does not have")
-              for name in sorted(locations - set(world.locations) - {HOME})]
-    found += [Violation(-1, "spec", f"the mission mentions region '{name}', which the world does not have")
-              for name in sorted(regions - set(world.regions))]
+    found += [
+        Violation(-1, "spec", f"the mission mentions object {j}, which the world does not have")
+        for j in sorted(mission.objects() - ids)
+    ]
+    found += [
+        Violation(-1, "spec", f"the mission mentions location '{name}', which the world does not have")
+        for name in sorted(locations - set(world.locations) - {HOME})
+    ]
+    found += [
+        Violation(-1, "spec", f"the mission mentions region '{name}', which the world does not have")
+        for name in sorted(regions - set(world.regions))
+    ]
     return found
 
 
@@ -543,16 +607,18 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
     blocking = _blocking_problems(formula, world, trace)
     if blocking:
         return sorted(blocking)
-    return sorted([
-        *_check_start(trace, world),
-        *_check_workspace(trace, world),
-        *_check_collisions(trace, world),
-        *_check_steps(trace, world),
-        *_check_objects(trace, world),
-        *_check_spec(formula, trace, world),
-        *_check_objective(trace),
-        *_check_task_list(formula, world, trace, plan.get("tasks")),
-    ])
+    return sorted(
+        [
+            *_check_start(trace, world),
+            *_check_workspace(trace, world),
+            *_check_collisions(trace, world),
+            *_check_steps(trace, world),
+            *_check_objects(trace, world),
+            *_check_spec(formula, trace, world),
+            *_check_objective(trace),
+            *_check_task_list(formula, world, trace, plan.get("tasks")),
+        ]
+    )
 
 
 def _check_task_list(formula: ast.Formula, world: World, trace: _Trace, reported: Any) -> list[Violation]:
@@ -569,8 +635,7 @@ def _check_task_list(formula: ast.Formula, world: World, trace: _Trace, reported
 def _tasks_on(formula: ast.Formula, trace: _Trace, world: World) -> list[tuple[int, str]]:
     evaluator = _Evaluator(trace, world)
     tasks = {node for node in formula.walk() if isinstance(node, ast.Task)}
-    return sorted({(k, format_formula(task)) for task in tasks
-                   for k in range(trace.horizon + 1) if evaluator.holds(task, k)})
+    return sorted({(k, format_formula(task)) for task in tasks for k in range(trace.horizon + 1) if evaluator.holds(task, k)})
 
 
 def _readable_trace(formula: ast.Formula, world: World, plan: dict) -> _Trace:

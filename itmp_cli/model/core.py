@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping
 
 
 class VarKind(enum.Enum):
@@ -36,16 +36,16 @@ class Var:
     def __repr__(self) -> str:
         return self.name
 
-    def __add__(self, other: "Var | float | LinExpr") -> "LinExpr":
+    def __add__(self, other: Var | float | LinExpr) -> LinExpr:
         return LinExpr.of(self) + other
 
-    def __sub__(self, other: "Var | float | LinExpr") -> "LinExpr":
+    def __sub__(self, other: Var | float | LinExpr) -> LinExpr:
         return LinExpr.of(self) - other
 
-    def __neg__(self) -> "LinExpr":
+    def __neg__(self) -> LinExpr:
         return -LinExpr.of(self)
 
-    def __mul__(self, factor: float) -> "LinExpr":
+    def __mul__(self, factor: float) -> LinExpr:
         return LinExpr.of(self) * factor
 
     __rmul__ = __mul__
@@ -58,7 +58,7 @@ class Literal:
     var: Var
     positive: bool = True
 
-    def __invert__(self) -> "Literal":
+    def __invert__(self) -> Literal:
         return Literal(self.var, not self.positive)
 
     def value(self, values: Mapping[Var, float]) -> bool:
@@ -73,36 +73,36 @@ class LinExpr:
     const: float = 0.0
 
     @staticmethod
-    def build(terms: Iterable[tuple[Var, float]], const: float = 0.0) -> "LinExpr":
+    def build(terms: Iterable[tuple[Var, float]], const: float = 0.0) -> LinExpr:
         merged: dict[Var, float] = {}
         for v, c in terms:
             merged[v] = merged.get(v, 0.0) + c
         return LinExpr(tuple(sorted(((v, c) for v, c in merged.items() if c != 0), key=lambda t: t[0].index)), const)
 
     @staticmethod
-    def of(value: "Var | float | LinExpr") -> "LinExpr":
+    def of(value: Var | float | LinExpr) -> LinExpr:
         if isinstance(value, LinExpr):
             return value
         if isinstance(value, Var):
             return LinExpr(((value, 1.0),))
         return LinExpr((), float(value))
 
-    def __add__(self, other: "Var | float | LinExpr") -> "LinExpr":
+    def __add__(self, other: Var | float | LinExpr) -> LinExpr:
         o = LinExpr.of(other)
         return LinExpr.build(self.terms + o.terms, self.const + o.const)
 
     __radd__ = __add__
 
-    def __neg__(self) -> "LinExpr":
+    def __neg__(self) -> LinExpr:
         return LinExpr(tuple((v, -c) for v, c in self.terms), -self.const)
 
-    def __sub__(self, other: "Var | float | LinExpr") -> "LinExpr":
+    def __sub__(self, other: Var | float | LinExpr) -> LinExpr:
         return self + (-LinExpr.of(other))
 
-    def __rsub__(self, other: "Var | float | LinExpr") -> "LinExpr":
+    def __rsub__(self, other: Var | float | LinExpr) -> LinExpr:
         return LinExpr.of(other) - self
 
-    def __mul__(self, factor: float) -> "LinExpr":
+    def __mul__(self, factor: float) -> LinExpr:
         return LinExpr(tuple((v, c * factor) for v, c in self.terms if c * factor != 0), self.const * factor)
 
     __rmul__ = __mul__
@@ -146,15 +146,15 @@ class Constraint:
         return {Sense.LE: lo > 0, Sense.GE: hi < 0, Sense.EQ: lo > 0 or hi < 0}[self.sense]
 
 
-def le(a: "Var | float | LinExpr", b: "Var | float | LinExpr") -> Constraint:
+def le(a: Var | float | LinExpr, b: Var | float | LinExpr) -> Constraint:
     return Constraint(LinExpr.of(a) - LinExpr.of(b), Sense.LE)
 
 
-def ge(a: "Var | float | LinExpr", b: "Var | float | LinExpr") -> Constraint:
+def ge(a: Var | float | LinExpr, b: Var | float | LinExpr) -> Constraint:
     return Constraint(LinExpr.of(a) - LinExpr.of(b), Sense.GE)
 
 
-def eq(a: "Var | float | LinExpr", b: "Var | float | LinExpr") -> Constraint:
+def eq(a: Var | float | LinExpr, b: Var | float | LinExpr) -> Constraint:
     return Constraint(LinExpr.of(a) - LinExpr.of(b), Sense.EQ)
 
 

@@ -55,7 +55,9 @@ class State:
     def add_primitives(self) -> None:
         """One primitive per step; only GoTo moves or turns the robot."""
         m, K = self.model, self.K
-        kinds = [Primitive.GOTO, Primitive.STAY] + [step_kind(p, j) for j in self.objects for p in (Primitive.PICKUP, Primitive.DROPOFF)]
+        kinds = [Primitive.GOTO, Primitive.STAY] + [
+            step_kind(p, j) for j in self.objects for p in (Primitive.PICKUP, Primitive.DROPOFF)
+        ]
         self.step = [None] + [{str(kind): m.binary(f"{kind}_{s}") for kind in kinds} for s in range(1, K + 1)]
         for s in range(1, K + 1):
             m.add(eq(LinExpr.build((v, 1.0) for v in self.step[s].values()), 1))

@@ -147,15 +147,19 @@ class FormulaEncoder:
                     return self.lit(b, k, pos)
                 return any_of([self.lit(b, k, pos), all_of([self.lit(a, k, pos), self.lit(f, k - 1, pos)])])
             case ast.Until(a, b, bound):
-                return any_of([
-                    all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(k, i)])
-                    for i in _window(k + bound.lo, k + bound.hi, K)
-                ])
+                return any_of(
+                    [
+                        all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(k, i)])
+                        for i in _window(k + bound.lo, k + bound.hi, K)
+                    ]
+                )
             case ast.Since(a, b, bound):
-                return any_of([
-                    all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(i + 1, k + 1)])
-                    for i in _window(k - bound.hi, k - bound.lo, K)
-                ])
+                return any_of(
+                    [
+                        all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(i + 1, k + 1)])
+                        for i in _window(k - bound.hi, k - bound.lo, K)
+                    ]
+                )
         raise TypeError(f"cannot encode {f!r}")
 
     def _read(self, var: ast.StateVar, k: int) -> LinExpr:

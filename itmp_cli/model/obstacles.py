@@ -39,7 +39,11 @@ class Obstacles:
                 "below": (y, r.y.lo, True),
                 "above": (y, r.y.hi, False),
             }.items():
-                ends = [le(coords[s - 1], bound), le(coords[s], bound)] if below else [ge(coords[s - 1], bound), ge(coords[s], bound)]
+                ends = (
+                    [le(coords[s - 1], bound), le(coords[s], bound)]
+                    if below
+                    else [ge(coords[s - 1], bound), ge(coords[s], bound)]
+                )
                 if any(c.never_true() for c in ends):
                     continue
                 b = m.binary(f"side_{name}_{side}_{s}")

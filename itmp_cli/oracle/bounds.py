@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .geometry import Pt, chain_cost
 from ..spec import ast
 from ..world import World
+from .geometry import Pt, chain_cost
 
 
 @dataclass(frozen=True)
@@ -29,8 +29,9 @@ class Stage:
         return [p for _, p in self.poses]
 
 
-def _task_poses(task: ast.Task, world: World, earlier: list[Stage], first: bool, later_pickups: bool
-                ) -> tuple[tuple[float | None, Pt], ...] | None:
+def _task_poses(
+    task: ast.Task, world: World, earlier: list[Stage], first: bool, later_pickups: bool
+) -> tuple[tuple[float | None, Pt], ...] | None:
     """Where the robot is when ``task`` completes, or None when that is not fixed in advance."""
     match task:
         case ast.GoTo(target):

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .bounds import Stage, chain_stages
-from .geometry import Pt, chain_path, side_rule_holds
+from ..check.verify import verify_plan
 from ..plan import Objective, Primitive, Waypoint
 from ..spec import ast
-from ..check.verify import verify_plan
 from ..world import Rect, World, normalise_heading, pose_offset
+from .bounds import Stage, chain_stages
+from .geometry import Pt, chain_path, side_rule_holds
 
 
 def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
@@ -29,7 +29,11 @@ def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
     kept: list[Pt] = []
     i = 0
     while i < len(points) - 1:
-        j = next(j for j in range(len(points) - 1, i, -1) if j == i + 1 or all(side_rule_holds(points[i], points[j], r) for r in obstacles))
+        j = next(
+            j
+            for j in range(len(points) - 1, i, -1)
+            if j == i + 1 or all(side_rule_holds(points[i], points[j], r) for r in obstacles)
+        )
         kept.append(points[j])
         i = j
     return kept
@@ -41,8 +45,14 @@ class _Trace:
     def __init__(self, world: World):
         self.world = world
         self.points = [
-            Waypoint(0, Primitive.START, *world.robot.start, normalise_heading(world.robot.heading),
-                     None, {o.id: o.position for o in world.objects})
+            Waypoint(
+                0,
+                Primitive.START,
+                *world.robot.start,
+                normalise_heading(world.robot.heading),
+                None,
+                {o.id: o.position for o in world.objects},
+            )
         ]
 
     @property

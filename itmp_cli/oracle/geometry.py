@@ -16,8 +16,8 @@ import math
 from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
 from itertools import accumulate
+from typing import Protocol
 
 from ..world import Rect
 
@@ -149,7 +149,12 @@ class _HananGrid:
         for x_lo, x_hi, y_lo, y_hi in boxes:
             for lines, gaps, marks, width in (
                 (_lines_strictly_inside(self.ys, y_lo, y_hi), _gaps_inside(self.xs, x_lo, x_hi), self._row_marks, len(self.xs)),
-                (_lines_strictly_inside(self.xs, x_lo, x_hi), _gaps_inside(self.ys, y_lo, y_hi), self._column_marks, len(self.ys)),
+                (
+                    _lines_strictly_inside(self.xs, x_lo, x_hi),
+                    _gaps_inside(self.ys, y_lo, y_hi),
+                    self._column_marks,
+                    len(self.ys),
+                ),
             ):
                 if gaps:
                     for line in lines:
@@ -306,8 +311,12 @@ class _VisibilityGraph:
 
 def side_rule_holds(p: Pt, q: Pt, obstacle: Rect) -> bool:
     """Both ends of pq on one side of ``obstacle``: the encoding's (sufficient) condition for a free step."""
-    return (max(p[0], q[0]) <= obstacle.x.lo or min(p[0], q[0]) >= obstacle.x.hi
-            or max(p[1], q[1]) <= obstacle.y.lo or min(p[1], q[1]) >= obstacle.y.hi)
+    return (
+        max(p[0], q[0]) <= obstacle.x.lo
+        or min(p[0], q[0]) >= obstacle.x.hi
+        or max(p[1], q[1]) <= obstacle.y.lo
+        or min(p[1], q[1]) >= obstacle.y.hi
+    )
 
 
 def _segment_is_free(p: Pt, q: Pt, boxes: Sequence[Box]) -> bool:

@@ -43,7 +43,9 @@ def tolerance(value: float) -> float:
 class HorizonSolver:
     """Attempts at single horizons, sharing the mission, the prior knowledge and the back end."""
 
-    def __init__(self, mission: ast.Mission, world: World, request: Request, kinds: tuple[Objective, ...], prior: Prior, solving: Solving):
+    def __init__(
+        self, mission: ast.Mission, world: World, request: Request, kinds: tuple[Objective, ...], prior: Prior, solving: Solving
+    ):
         self.mission, self.world, self.request, self.kinds = mission, world, request, kinds
         self.prior, self.solving = prior, solving
         self.build_ms = 0.0
@@ -63,7 +65,6 @@ class HorizonSolver:
         search asks a larger horizon for an improvement, and "none" (CUTOFF) is an answer the solver
         can prove by pruning against the cutoff rather than by finding the old optimum again.
         """
-        self.solving.progress(f"horizon {horizon}: solving")
         encoding = self.encode(horizon)
         if self.kinds == (Objective.FEASIBLE,):
             self.last = Attempt(encoding, self.solving.solve(encoding, optimise=False), (0.0,))
@@ -163,7 +164,12 @@ class HorizonSolver:
     def meets_bound(self, result: Result) -> bool:
         """A plan as short as the geometric lower bound: no plan of any horizon does better."""
         bound = self.prior.bound
-        return bound is not None and result.status.has_plan and result.objective is not None and result.objective <= bound + tolerance(bound)
+        return (
+            bound is not None
+            and result.status.has_plan
+            and result.objective is not None
+            and result.objective <= bound + tolerance(bound)
+        )
 
 
 def _obstacles_between_tasks(plan: list[Waypoint], obstacles: dict[str, Rect]) -> list[str]:

@@ -6,31 +6,52 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from ..backends import Backend, Result, Status, get_backend
+from ..backends import AUTO, Backend, Result, Status, choose, get_backend
 from ..errors import SolverError
+from ..model.core import Model
 from ..model.encoder import Encoding
 
 
 class Solving:
-    """One back end for a whole planning run, with the deadline every solve shares and the time spent.
+    """The back end of a planning run, with the deadline every solve shares and the time spent.
 
     The back end's library is loaded at the first solve: a plan the geometry settles never loads it.
+    With ``auto``, each model gets the solver ``backends.choose`` names for it (the same for every
+    horizon of a mission, as the rule looks only at the kind of model).
     """
 
     def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None]):
-        self.solver = solver
+        self.chosen_by = "auto" if solver == AUTO else "user"
+        self.solver = "none" if solver == AUTO else solver
+        """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
         self._backend: Backend | None = None
         self.progress = progress
-        self.deadline = None if time_limit is None else time.monotonic() + time_limit
+        self.started = time.monotonic()
+        self.deadline = None if time_limit is None else self.started + time_limit
         self.solve_ms = 0.0
         self.used = False
         """Whether the back end was called at all (exact geometry can settle a plan without it)."""
 
     @property
     def backend(self) -> Backend:
+        """The back end in use; with ``auto`` only once a model has chosen it."""
         if self._backend is None:
+            if self.chosen_by == "auto":
+                raise ValueError("with solver auto, the back end is chosen by the first model solved")
             self._backend = get_backend(self.solver)
         return self._backend
+
+    def backend_for(self, model: Model) -> Backend:
+        if self.chosen_by == "auto":
+            name, why = choose(model)
+            if name != self.solver:
+                self.progress(f"solver: {name} (auto: {why})")
+                self.solver, self._backend = name, get_backend(name)
+        return self.backend
+
+    def elapsed(self) -> float:
+        """Seconds since the run started (the geometry included)."""
+        return time.monotonic() - self.started
 
     def remaining(self) -> float | None:
         if self.deadline is None:
@@ -46,11 +67,12 @@ class Solving:
         solve_ms = 0.0
         self.used = True
         while True:
-            result = self.backend.solve(encoding.model, time_limit=self.remaining(), optimise=optimise)
+            backend = self.backend_for(encoding.model)
+            result = backend.solve(encoding.model, time_limit=self.remaining(), optimise=optimise)
             self.solve_ms += result.solve_ms
             solve_ms += result.solve_ms
             if result.status is Status.ERROR:
-                raise SolverError(f"{self.backend.name} failed: {result.message or 'no details'}")
+                raise SolverError(f"{backend.name} failed: {result.message or 'no details'}")
             if result.status is Status.UNKNOWN and encoding.model.start is not None:
                 # The limit came first; the start is a checked plan of this very model.
                 start = encoding.model.start
@@ -58,7 +80,6 @@ class Solving:
             hits = encoding.collisions(result.values) if result.status.has_plan else []
             if not hits:
                 return replace(result, solve_ms=solve_ms)
-            self.progress(f"horizon {encoding.K}: adding {len(hits)} obstacle(s)")
             for name in hits:
                 encoding.add_obstacle(name)
             encoding.model.start = None if encoding.start_plan is None else encoding.start_from(encoding.start_plan)

@@ -87,6 +87,7 @@ class Planner:
             objective_value=found.scores[0],
             solver=horizons.solving.solver,
             solver_used=horizons.solving.used,
+            chosen_by=horizons.solving.chosen_by,
             build_ms=self.build_ms,
             solve_ms=self.solve_ms,
             bound=horizons.prior.bound if found.euclidean is None or len(self.kinds) > 1 else found.euclidean["bound"],

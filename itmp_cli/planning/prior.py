@@ -46,7 +46,9 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
         cost = found[1] if found is not None and found[2] == forced else stages_cost(forced, world)
         if cost is None:
             tasks = " U ".join(format_formula(stage.task) for stage in forced)
-            what = f"the tasks {tasks} cannot be reached in this order" if len(forced) > 1 else f"the task {tasks} cannot be reached"
+            what = (
+                f"the tasks {tasks} cannot be reached in this order" if len(forced) > 1 else f"the task {tasks} cannot be reached"
+            )
             raise no_plan(mission, world, f"{what} (exact shortest paths)")
         if geometry and kinds[0] == Objective.MANHATTAN:
             bound = cost

@@ -33,8 +33,10 @@ def refine_euclidean(solving: Solving, encoding: Encoding, gap: float) -> tuple[
         length = math.fsum(math.hypot(dx, dy) for dx, dy in steps)
         bound = result.objective if result.status is Status.OPTIMAL else 0.0
         relative = 0.0 if length <= 1e-9 else max(0.0, (length - bound) / length)
-        best = (Result(result.status, result.values, length, solve_ms),
-                {"length": length, "bound": bound, "gap": relative, "rounds": float(rounds)})
+        best = (
+            Result(result.status, result.values, length, solve_ms),
+            {"length": length, "bound": bound, "gap": relative, "rounds": float(rounds)},
+        )
         if relative <= gap or rounds >= EUCLIDEAN_MAX_ROUNDS:
             break
         new = [encoding.add_length_cut(math.atan2(dy, dx)) for dx, dy in steps if math.hypot(dx, dy) > 1e-9]

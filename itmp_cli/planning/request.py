@@ -32,7 +32,8 @@ class Request:
     horizon: int | None = None
     max_horizon: int | None = None
     """Largest K the search tries; by default DEFAULT_MAX_HORIZON, or the first plan's horizon if larger."""
-    solver: str = "cbc"
+    solver: str = "auto"
+    """A solver name, or ``auto`` (backends.choose)."""
     time_limit: float | None = None
     formulation: str = "tight"
     gap: float = 0.001

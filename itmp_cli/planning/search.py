@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from ..backends import Result, Status
 from ..errors import SolverError
 from ..plan import Objective
+from ..spec.format import format_number
 from .attempt import Attempt, HorizonSolver, tolerance
 from .prior import no_plan
 
@@ -22,6 +23,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     """The plan of the fixed horizon, or of the best horizon up to ``max_horizon``."""
     if fixed is not None:
         found = horizons.attempt(fixed)
+        _report(horizons, found, None)
         _raise_for(horizons, found.result, fixed, fixed=True)
         return Outcome(found)
     first = horizons.prior.first
@@ -35,6 +37,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     for horizon in range(lowest, max_horizon + 1):
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
         status = current.result.status
+        _report(horizons, current, best)
         if status is Status.CUTOFF:
             break
         if status is Status.INFEASIBLE:
@@ -49,11 +52,31 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
                 cut_short = horizon
             break
         best = current
-        if horizons.kinds == (Objective.FEASIBLE,) or horizons.meets_bound(current.result):
+        if horizons.kinds == (Objective.FEASIBLE,):
+            break
+        if horizons.meets_bound(current.result):
+            horizons.solving.progress(
+                f"the plan meets the lower bound {format_number(horizons.prior.bound)}: no horizon does better"
+            )
             break
     if best is None:
         _raise_for(horizons, Result(Status.INFEASIBLE), max_horizon, fixed=False)
     return Outcome(best, cut_short)
+
+
+def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> None:
+    """One progress line per horizon: its answer, the best value so far, the bound, the time so far."""
+    result, parts = current.result, [f"horizon {current.encoding.K}: {current.result.status.value}"]
+    if result.status.has_plan:
+        parts.append(f"value {format_number(current.scores[0])}")
+        if current.settled:
+            parts.append("by exact geometry, no solver")
+    if best is not None:
+        parts.append(f"best so far {format_number(best.scores[0])}")
+    if horizons.prior.bound is not None:
+        parts.append(f"bound {format_number(horizons.prior.bound)}")
+    parts.append(f"{horizons.solving.elapsed():.2f} s")
+    horizons.solving.progress(", ".join(parts))
 
 
 def improves(new: tuple[float, ...], old: tuple[float, ...]) -> bool:
@@ -71,5 +94,9 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         return
     if result.status in (Status.INFEASIBLE, Status.CUTOFF):
         scope = f"horizon {horizon}" if fixed else f"any horizon up to {horizon}"
-        raise no_plan(horizons.mission, horizons.world, f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md)")
-    raise SolverError(f"{horizons.solving.backend.name} reached the time limit at horizon {horizon} without finding a plan")
+        raise no_plan(
+            horizons.mission,
+            horizons.world,
+            f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md)",
+        )
+    raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan")

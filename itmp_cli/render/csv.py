@@ -17,7 +17,17 @@ def render_csv(plan: dict[str, Any]) -> str:
     blank = lambda v: "" if v is None else v  # noqa: E731
     for w in plan["waypoints"]:
         target = w["target"] or [None, None]
-        row = [w["k"], w["primitive"], blank(w["object"]), blank(target[0]), blank(target[1]), w["x"], w["y"], w["theta"], blank(w["carrying"])]
+        row = [
+            w["k"],
+            w["primitive"],
+            blank(w["object"]),
+            blank(target[0]),
+            blank(target[1]),
+            w["x"],
+            w["y"],
+            w["theta"],
+            blank(w["carrying"]),
+        ]
         row += [w["objects"][j][axis] for j in ids for axis in (0, 1)]
         writer.writerow(row)
     return out.getvalue()

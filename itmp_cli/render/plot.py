@@ -9,9 +9,10 @@ from __future__ import annotations
 import importlib.util
 import math
 from collections import defaultdict
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterable
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..io_util import write_atomic_with
@@ -35,7 +36,9 @@ _RC = {
     "font.size": 9,
 }
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
-_NO_MATPLOTLIB = "plotting needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)"
+_NO_MATPLOTLIB = (
+    "plotting needs matplotlib: pip install matplotlib, or install itmp with its plot extra ('.[plot]' from a checkout)"
+)
 
 PATH_COLOUR = "#1f5fbf"
 LOAD_COLOUR = "#f0a030"
@@ -101,8 +104,7 @@ def _legend(ax: Axes) -> None:
     at = names.index("path") + 1
     handles.insert(at, Line2D([], [], color=PATH_COLOUR, marker=">", markersize=5, linewidth=1))
     names.insert(at, "heading")
-    ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8.5,
-              frameon=False)
+    ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8.5, frameon=False)
 
 
 def _title(plan: dict[str, Any], extra: str) -> str:
@@ -159,8 +161,9 @@ def _draw_world(ax: Axes, world: World) -> None:
     from matplotlib.patches import Rectangle
 
     ws = world.workspace
-    area = Rectangle((ws.x.lo, ws.y.lo), ws.x.hi - ws.x.lo, ws.y.hi - ws.y.lo,
-                     facecolor="white", edgecolor="black", linewidth=1.2, zorder=0)
+    area = Rectangle(
+        (ws.x.lo, ws.y.lo), ws.x.hi - ws.x.lo, ws.y.hi - ws.y.lo, facecolor="white", edgecolor="black", linewidth=1.2, zorder=0
+    )
     ax.add_patch(area)
 
     def rect(r: Rect, label: str | None, **style: Any) -> None:
@@ -173,13 +176,32 @@ def _draw_world(ax: Axes, world: World) -> None:
         rect(r, f"obstacle + clearance {clearance}" if i == 0 else None, facecolor="#c4c4c4", edgecolor="none", zorder=1)
     for i, ob in enumerate(world.obstacles):
         rect(ob, "obstacle" if i == 0 else None, facecolor="#3d3d3d", edgecolor="none", zorder=2)
-        ax.text((ob.x.lo + ob.x.hi) / 2, (ob.y.lo + ob.y.hi) / 2, ob.name, color="white", fontsize=8,
-                ha="center", va="center", zorder=3, clip_on=True)
+        ax.text(
+            (ob.x.lo + ob.x.hi) / 2,
+            (ob.y.lo + ob.y.hi) / 2,
+            ob.name,
+            color="white",
+            fontsize=8,
+            ha="center",
+            va="center",
+            zorder=3,
+            clip_on=True,
+        )
     for i, (name, r) in enumerate(sorted(world.regions.items())):
-        rect(r, "region" if i == 0 else None, facecolor="none", edgecolor=PLACE_COLOUR, linestyle="--",
-             linewidth=1.2, zorder=3)
-        ax.annotate(name, (r.x.lo, r.y.hi), xytext=(3, -3), textcoords="offset points", color=PLACE_COLOUR,
-                    fontsize=8.5, style="italic", ha="left", va="top", zorder=3, annotation_clip=True)
+        rect(r, "region" if i == 0 else None, facecolor="none", edgecolor=PLACE_COLOUR, linestyle="--", linewidth=1.2, zorder=3)
+        ax.annotate(
+            name,
+            (r.x.lo, r.y.hi),
+            xytext=(3, -3),
+            textcoords="offset points",
+            color=PLACE_COLOUR,
+            fontsize=8.5,
+            style="italic",
+            ha="left",
+            va="top",
+            zorder=3,
+            annotation_clip=True,
+        )
 
 
 def _draw_path(ax: Axes, plan: dict[str, Any], world: World, span: float, scene: _Scene) -> None:
@@ -192,8 +214,16 @@ def _draw_path(ax: Axes, plan: dict[str, Any], world: World, span: float, scene:
     band_label: str | None = "carrying"
     for a, b in zip(waypoints, waypoints[1:]):
         if a["carrying"] is not None and b["carrying"] is not None:
-            ax.plot([a["x"], b["x"]], [a["y"], b["y"]], color=LOAD_COLOUR, linewidth=7, alpha=0.5,
-                    solid_capstyle="round", zorder=4, label=band_label)
+            ax.plot(
+                [a["x"], b["x"]],
+                [a["y"], b["y"]],
+                color=LOAD_COLOUR,
+                linewidth=7,
+                alpha=0.5,
+                solid_capstyle="round",
+                zorder=4,
+                label=band_label,
+            )
             band_label = None
     ax.plot(xs, ys, color=PATH_COLOUR, linewidth=1.6, zorder=5, label="path")
     scene.lines += zip(zip(xs, ys), zip(xs[1:], ys[1:]))
@@ -201,40 +231,88 @@ def _draw_path(ax: Axes, plan: dict[str, Any], world: World, span: float, scene:
         # Heads at 40 % of each step, so a step retraced backwards shows its own head.
         (x0, y0), (x1, y1) = (a["x"], a["y"]), (b["x"], b["y"])
         if (x0, y0) != (x1, y1):
-            ax.add_patch(FancyArrowPatch((x0 + 0.3 * (x1 - x0), y0 + 0.3 * (y1 - y0)),
-                                         (x0 + 0.4 * (x1 - x0), y0 + 0.4 * (y1 - y0)),
-                                         arrowstyle="-|>", mutation_scale=12, linewidth=0,
-                                         color=PATH_COLOUR, shrinkA=0, shrinkB=0, zorder=6))
+            ax.add_patch(
+                FancyArrowPatch(
+                    (x0 + 0.3 * (x1 - x0), y0 + 0.3 * (y1 - y0)),
+                    (x0 + 0.4 * (x1 - x0), y0 + 0.4 * (y1 - y0)),
+                    arrowstyle="-|>",
+                    mutation_scale=12,
+                    linewidth=0,
+                    color=PATH_COLOUR,
+                    shrinkA=0,
+                    shrinkB=0,
+                    zorder=6,
+                )
+            )
 
     events = _events(plan)
     size = world.robot.size
     task_poses = {(waypoints[k]["x"], waypoints[k]["y"], waypoints[k]["theta"]) for k in {0, *events}}
     for n, (x, y, theta) in enumerate(sorted(task_poses)):
-        ax.add_patch(Polygon(_footprint((x, y), theta, size), closed=True, facecolor="#7a9cd6", alpha=0.25,
-                             edgecolor=PATH_COLOUR, linewidth=0.6, zorder=4.5,
-                             label=f"footprint {format_number(size)}" if n == 0 else None))
+        ax.add_patch(
+            Polygon(
+                _footprint((x, y), theta, size),
+                closed=True,
+                facecolor="#7a9cd6",
+                alpha=0.25,
+                edgecolor=PATH_COLOUR,
+                linewidth=0.6,
+                zorder=4.5,
+                label=f"footprint {format_number(size)}" if n == 0 else None,
+            )
+        )
 
     poses = sorted({(w["x"], w["y"], w["theta"]) for w in waypoints})
     length = 0.035 * span
     us = [length * math.cos(math.radians(p[2])) for p in poses]
     vs = [length * math.sin(math.radians(p[2])) for p in poses]
-    ax.quiver([p[0] for p in poses], [p[1] for p in poses], us, vs,
-              angles="xy", scale_units="xy", scale=1, width=0.0022, headwidth=4, color=PATH_COLOUR, zorder=6)
+    ax.quiver(
+        [p[0] for p in poses],
+        [p[1] for p in poses],
+        us,
+        vs,
+        angles="xy",
+        scale_units="xy",
+        scale=1,
+        width=0.0022,
+        headwidth=4,
+        color=PATH_COLOUR,
+        zorder=6,
+    )
     scene.lines += [((x, y), (x + u, y + v)) for (x, y, _), u, v in zip(poses, us, vs)]
 
-    ax.plot(xs, ys, linestyle="none", marker="o", markersize=4.5, markerfacecolor="white",
-            markeredgecolor=PATH_COLOUR, zorder=7, label="waypoint (k)")
+    ax.plot(
+        xs,
+        ys,
+        linestyle="none",
+        marker="o",
+        markersize=4.5,
+        markerfacecolor="white",
+        markeredgecolor=PATH_COLOUR,
+        zorder=7,
+        label="waypoint (k)",
+    )
     for p, ks in _by_position(((w["x"], w["y"]), w["k"]) for w in waypoints).items():
         scene.markers.append(p)
         scene.labels.append(_Label(p, ",".join(map(str, ks)), dict(color=PATH_COLOUR, fontsize=8.5)))
 
-    at_pose = _by_position(((waypoints[k]["x"], waypoints[k]["y"]), f"{e} @ {k}")
-                           for k in sorted(events) for e in events[k])
+    at_pose = _by_position(((waypoints[k]["x"], waypoints[k]["y"]), f"{e} @ {k}") for k in sorted(events) for e in events[k])
     if at_pose:
-        ax.plot([p[0] for p in at_pose], [p[1] for p in at_pose], linestyle="none", marker="*", markersize=13,
-                color=TASK_COLOUR, markeredgecolor="white", markeredgewidth=0.6, zorder=8, label="task")
-    task_labels = [_Label(p, "\n".join(texts), dict(color=TASK_COLOUR, fontsize=9, fontweight="bold"))
-                   for p, texts in at_pose.items()]
+        ax.plot(
+            [p[0] for p in at_pose],
+            [p[1] for p in at_pose],
+            linestyle="none",
+            marker="*",
+            markersize=13,
+            color=TASK_COLOUR,
+            markeredgecolor="white",
+            markeredgewidth=0.6,
+            zorder=8,
+            label="task",
+        )
+    task_labels = [
+        _Label(p, "\n".join(texts), dict(color=TASK_COLOUR, fontsize=9, fontweight="bold")) for p, texts in at_pose.items()
+    ]
     scene.labels[:0] = task_labels  # placed first: they matter most
 
 
@@ -257,8 +335,17 @@ def _draw_objects(ax: Axes, plan: dict[str, Any], scene: _Scene) -> None:
     if not ids:
         return
     for where, face, name in ((start, "none", "object: start"), (end, OBJECT_COLOUR, "object: end")):
-        ax.plot([where[j][0] for j in ids], [where[j][1] for j in ids], linestyle="none", marker="s",
-                markersize=8, markerfacecolor=face, markeredgecolor=OBJECT_COLOUR, zorder=8, label=name)
+        ax.plot(
+            [where[j][0] for j in ids],
+            [where[j][1] for j in ids],
+            linestyle="none",
+            marker="s",
+            markersize=8,
+            markerfacecolor=face,
+            markeredgecolor=OBJECT_COLOUR,
+            zorder=8,
+            label=name,
+        )
     for j in ids:
         for p in dict.fromkeys([tuple(start[j]), tuple(end[j])]):
             scene.markers.append(p)
@@ -268,8 +355,16 @@ def _draw_objects(ax: Axes, plan: dict[str, Any], scene: _Scene) -> None:
 def _draw_places(ax: Axes, world: World, scene: _Scene) -> None:
     """Named locations, the robot's home among them, since a mission can name it."""
     places = {"home": world.robot.home_point, **world.locations}
-    ax.plot([p[0] for p in places.values()], [p[1] for p in places.values()], linestyle="none", marker="D",
-            markersize=5, color=PLACE_COLOUR, zorder=8, label="location")
+    ax.plot(
+        [p[0] for p in places.values()],
+        [p[1] for p in places.values()],
+        linestyle="none",
+        marker="D",
+        markersize=5,
+        color=PLACE_COLOUR,
+        zorder=8,
+        label="location",
+    )
     for name, p in sorted(places.items()):
         scene.markers.append(tuple(p))
         scene.labels.append(_Label(tuple(p), name, dict(color=PLACE_COLOUR, fontsize=8.5, style="italic")))
@@ -323,11 +418,18 @@ def _place_labels(ax: Axes, scene: _Scene, renderer: RendererBase) -> None:
         assert best is not None
         _, offset, box = best
         near = math.hypot(*offset) <= math.hypot(*_CANDIDATES[0])
-        leader = None if near else dict(arrowstyle="-", color=label.style["color"], linewidth=0.6,
-                                        shrinkA=0, shrinkB=3)
-        ax.annotate(label.text, label.anchor, xytext=offset, textcoords="offset points", zorder=9,
-                    bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.8),
-                    arrowprops=leader, **_alignment(offset), **label.style)
+        leader = None if near else dict(arrowstyle="-", color=label.style["color"], linewidth=0.6, shrinkA=0, shrinkB=3)
+        ax.annotate(
+            label.text,
+            label.anchor,
+            xytext=offset,
+            textcoords="offset points",
+            zorder=9,
+            bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.8),
+            arrowprops=leader,
+            **_alignment(offset),
+            **label.style,
+        )
         taken.append(box)
 
 

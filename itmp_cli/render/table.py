@@ -39,21 +39,40 @@ def _optimality(plan: dict[str, Any]) -> str:
     return ""
 
 
+def _solver(solver: dict[str, Any]) -> str:
+    if not solver.get("used", True):
+        name = "none" if solver.get("chosen_by") == "auto" else solver["name"]
+        return f"{name} (not needed: the exact-geometry plan meets the bound)"
+    return solver["name"] + (" (chosen by auto)" if solver.get("chosen_by") == "auto" else "")
+
+
 def render_table(plan: dict[str, Any]) -> str:
     table = Table(title="Waypoints", title_justify="left")
-    for header, justify in (("k", "right"), ("primitive", "left"), ("x", "right"), ("y", "right"),
-                            ("θ", "right"), ("carrying", "right"), ("objects", "left")):
+    for header, justify in (
+        ("k", "right"),
+        ("primitive", "left"),
+        ("x", "right"),
+        ("y", "right"),
+        ("θ", "right"),
+        ("carrying", "right"),
+        ("objects", "left"),
+    ):
         table.add_column(header, justify=justify)
     for w in plan["waypoints"]:
         objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
         table.add_row(
-            str(w["k"]), _primitive(w), format_number(w["x"]), format_number(w["y"]), format_number(w["theta"]),
-            "" if w["carrying"] is None else str(w["carrying"]), objects,
+            str(w["k"]),
+            _primitive(w),
+            format_number(w["x"]),
+            format_number(w["y"]),
+            format_number(w["theta"]),
+            "" if w["carrying"] is None else str(w["carrying"]),
+            objects,
         )
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", plan["status"] + _optimality(plan)),
-        ("solver", plan["solver"]["name"] + ("" if plan["solver"].get("used", True) else " (not needed: the exact-geometry plan meets the bound)")),
+        ("solver", _solver(plan["solver"])),
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),
         ("tasks", ", ".join(f"{t['task']} @ {t['k']}" for t in plan["tasks"]) or "none"),

@@ -6,9 +6,8 @@ encoder and the checker both read it. Meanings are in docs/semantics.md.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Iterator, Union
-
 
 # --------------------------------------------------------------------------- terms
 
@@ -48,12 +47,12 @@ class LinTerm:
     const: float = 0.0
 
     @staticmethod
-    def of(coefs: dict[Shifted, float], const: float = 0.0) -> "LinTerm":
+    def of(coefs: dict[Shifted, float], const: float = 0.0) -> LinTerm:
         items = tuple(sorted((v, float(c)) for v, c in coefs.items() if c != 0))
         return LinTerm(items, float(const))
 
     @staticmethod
-    def constant(value: float) -> "LinTerm":
+    def constant(value: float) -> LinTerm:
         return LinTerm((), float(value))
 
     @property
@@ -63,19 +62,19 @@ class LinTerm:
     def _as_dict(self) -> dict[Shifted, float]:
         return dict(self.coefs)
 
-    def __add__(self, other: "LinTerm") -> "LinTerm":
+    def __add__(self, other: LinTerm) -> LinTerm:
         coefs = self._as_dict()
         for v, c in other.coefs:
             coefs[v] = coefs.get(v, 0.0) + c
         return LinTerm.of(coefs, self.const + other.const)
 
-    def scale(self, factor: float) -> "LinTerm":
+    def scale(self, factor: float) -> LinTerm:
         return LinTerm.of({v: c * factor for v, c in self.coefs}, self.const * factor)
 
-    def __sub__(self, other: "LinTerm") -> "LinTerm":
+    def __sub__(self, other: LinTerm) -> LinTerm:
         return self + other.scale(-1.0)
 
-    def shifted(self, by: int) -> "LinTerm":
+    def shifted(self, by: int) -> LinTerm:
         return LinTerm.of({Shifted(v.var, v.shift + by): c for v, c in self.coefs}, self.const)
 
 
@@ -88,7 +87,7 @@ class Point:
     y: float
 
 
-Target = Union[Point, str]
+Target = Point | str
 """A place: literal coordinates, or the name of a location of the world."""
 
 
@@ -109,10 +108,10 @@ class Bound:
 class Formula:
     """Base class of all formula nodes."""
 
-    def children(self) -> tuple["Formula", ...]:
+    def children(self) -> tuple[Formula, ...]:
         return ()
 
-    def walk(self) -> Iterator["Formula"]:
+    def walk(self) -> Iterator[Formula]:
         """Every node of the tree, parents before children."""
         yield self
         for child in self.children():

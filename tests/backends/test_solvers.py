@@ -8,10 +8,10 @@ from pathlib import Path
 import pulp
 import pytest
 import z3
+from conftest import OPERATOR_CASES, SEED_SPEC, SEED_WORLD, run_itmp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import OPERATOR_CASES, SEED_SPEC, SEED_WORLD, run_itmp
 from itmp_cli.backends import Status, available_solvers, get_backend
 from itmp_cli.backends.milp import MilpBackend
 from itmp_cli.backends.smt import SmtBackend, status_for
@@ -43,7 +43,9 @@ def test_seed_mission_is_optimal_with_every_solver(seed_world, solver: str) -> N
 
 @pytest.mark.parametrize("solver", SOLVER_NAMES)
 @pytest.mark.parametrize("mission, expected, horizon", OPERATOR_CASES)
-def test_every_solver_finds_the_hand_computed_optimum(seed_world, solver: str, mission: str, expected: float, horizon: int) -> None:
+def test_every_solver_finds_the_hand_computed_optimum(
+    seed_world, solver: str, mission: str, expected: float, horizon: int
+) -> None:
     plan = plan_for(mission, seed_world, solver=solver)
     assert plan["status"] == "optimal" and plan["verified"] is True
     assert plan["objective"]["value"] == pytest.approx(expected, abs=1e-6)
@@ -192,20 +194,22 @@ def test_z3_and_highs_agree_on_random_small_models(model: Model) -> None:
 # ---------------------------------------------------------------- the registry
 
 
-@pytest.mark.parametrize("name, canonical", [("CBC", "cbc"), ("PULP_CBC_CMD", "cbc"), ("HiGHS", "highs"), ("Z3", "z3"), (" z3 ", "z3")])
+@pytest.mark.parametrize(
+    "name, canonical", [("CBC", "cbc"), ("PULP_CBC_CMD", "cbc"), ("HiGHS", "highs"), ("Z3", "z3"), (" z3 ", "z3")]
+)
 def test_solver_names_are_case_insensitive(name: str, canonical: str) -> None:
     assert get_backend(name).name == canonical
 
 
 def test_unknown_solver_names_the_available_ones() -> None:
-    with pytest.raises(InputError, match=r"'nosuch'; available here: cbc, highs, z3"):
+    with pytest.raises(InputError, match=r"'nosuch'; available here: auto, cbc, highs, z3, cpsat"):
         get_backend("nosuch")
 
 
 def test_other_pulp_solvers_by_class_name_or_alias(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(pulp, "listSolvers", lambda onlyAvailable=False: ["PULP_CBC_CMD", "HiGHS", "GLPK_CMD"])
     assert get_backend("glpk").name == get_backend("glpk_cmd").name == "GLPK_CMD"
-    assert [name for name, _ in available_solvers()] == ["cbc", "GLPK_CMD", "highs", "z3"]
+    assert [name for name, _ in available_solvers()] == ["cbc", "cpsat", "GLPK_CMD", "highs", "z3"]
 
 
 def test_a_pulp_solver_by_class_name_solves() -> None:
@@ -284,13 +288,20 @@ def test_lazy_obstacles_give_every_solver_the_same_answer() -> None:
     # rule at every step, so "no plan" depended on which solver's path had been taken.
     from itmp_cli.world import World
 
-    world = World.model_validate({
-        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
-        "obstacles": [{"name": "A", "x": [1.5, 2.5], "y": [4.5, 8.5]}],
-    })
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 20], "y": [0, 20]},
+            "robot": {"start": [0, 0], "size": 1},
+            "obstacles": [{"name": "A", "x": [1.5, 2.5], "y": [4.5, 8.5]}],
+        }
+    )
     mission = "F (x + y >= 20 & x >= 5 & x <= 10)"
     for horizon in (1, 2):
-        answers = {_outcome(mission, world, s, horizon=horizon, formulation=f) for s in ("cbc", "highs", "z3") for f in ("tight", "eager")}
+        answers = {
+            _outcome(mission, world, s, horizon=horizon, formulation=f)
+            for s in ("cbc", "highs", "z3")
+            for f in ("tight", "eager")
+        }
         assert len(answers) == 1, answers
 
 
@@ -298,11 +309,14 @@ def test_lazy_obstacles_give_every_solver_the_same_answer() -> None:
 def test_any_obstacle_name_lowers_to_z3(name: str) -> None:
     from itmp_cli.world import World
 
-    world = World.model_validate({
-        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
-        "obstacles": [{"name": name, "x": [5, 6], "y": [0, 15]}, {"name": "x|y", "x": [10, 11], "y": [5, 20]}],
-        "locations": {"goal": [18, 2]},
-    })
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 20], "y": [0, 20]},
+            "robot": {"start": [0, 0], "size": 1},
+            "obstacles": [{"name": name, "x": [5, 6], "y": [0, 15]}, {"name": "x|y", "x": [10, 11], "y": [5, 20]}],
+            "locations": {"goal": [18, 2]},
+        }
+    )
     answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "z3")}
     assert answers == {("optimal", 47.0)}, answers
 
@@ -312,10 +326,13 @@ def test_a_tie_at_a_larger_horizon_keeps_the_smaller_one() -> None:
     # and the search took horizon 5 for a plan no shorter than horizon 4's.
     from itmp_cli.world import World
 
-    world = World.model_validate({
-        "workspace": {"x": [0, 100], "y": [0, 100]}, "robot": {"start": [49, 23], "size": 2},
-        "obstacles": [{"name": "o0", "x": [10, 34], "y": [35, 69]}, {"name": "o1", "x": [59, 93], "y": [78, 111]}],
-    })
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 100], "y": [0, 100]},
+            "robot": {"start": [49, 23], "size": 2},
+            "obstacles": [{"name": "o0", "x": [10, 34], "y": [35, 69]}, {"name": "o1", "x": [59, 93], "y": [78, 111]}],
+        }
+    )
     plan = plan_for("F (GoTo(42, 51) & F GoTo(7, 41))", world, solver="highs")
     assert plan["objective"]["value"] == pytest.approx(94.0) and plan["horizon"] == 4
 
@@ -323,11 +340,14 @@ def test_a_tie_at_a_larger_horizon_keeps_the_smaller_one() -> None:
 def test_obstacle_names_that_pulp_would_merge_stay_apart() -> None:
     from itmp_cli.world import World
 
-    world = World.model_validate({
-        "workspace": {"x": [0, 20], "y": [0, 20]}, "robot": {"start": [0, 0], "size": 1},
-        "obstacles": [{"name": "w_1", "x": [5, 6], "y": [0, 15]}, {"name": "w-1", "x": [10, 11], "y": [5, 20]}],
-        "locations": {"goal": [18, 2]},
-    })
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 20], "y": [0, 20]},
+            "robot": {"start": [0, 0], "size": 1},
+            "obstacles": [{"name": "w_1", "x": [5, 6], "y": [0, 15]}, {"name": "w-1", "x": [10, 11], "y": [5, 20]}],
+            "locations": {"goal": [18, 2]},
+        }
+    )
     answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "highs", "z3")}
     # over the first wall (y up to 15.5), down under the second (to 4.5), then to the goal: 18 + 15.5 + 11 + 2.5
     assert answers == {("optimal", 47.0)}, answers

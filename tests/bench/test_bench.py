@@ -7,13 +7,26 @@ import importlib.util
 import json
 
 import pytest
-
 from conftest import run_itmp
+
 from itmp_cli.bench import harness as bench
 from itmp_cli.bench.harness import COLUMNS, add_ratios
 
-TINY = ("--family", "seed", "--family", "passages", "--sizes", "1", "--solver", "cbc", "--solver", "highs", "--time-limit", "20",
-        "--always-solve")
+TINY = (
+    "--family",
+    "seed",
+    "--family",
+    "passages",
+    "--sizes",
+    "1",
+    "--solver",
+    "cbc",
+    "--solver",
+    "highs",
+    "--time-limit",
+    "20",
+    "--always-solve",
+)
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +44,10 @@ def test_table_lists_every_run(csv_run) -> None:
     assert done.returncode == 0, done.stderr
     lines = [line for line in done.stdout.splitlines() if "│" in line]
     for family in ("seed", "passages"):
-        assert {solver for solver in ("cbc", "highs") if any(family in l and f" {solver} " in l for l in lines)} == {"cbc", "highs"}
+        assert {solver for solver in ("cbc", "highs") if any(family in row and f" {solver} " in row for row in lines)} == {
+            "cbc",
+            "highs",
+        }
     assert "[1/4]" in done.stderr and "[1/4]" not in done.stdout  # progress on stderr only
 
 
@@ -42,7 +58,10 @@ def test_csv_has_one_row_per_run_with_the_documented_columns(csv_run) -> None:
         rows = list(reader)
     assert tuple(reader.fieldnames) == COLUMNS
     assert sorted((r["instance"], r["solver"]) for r in rows) == [
-        ("passages-1", "cbc"), ("passages-1", "highs"), ("seed", "cbc"), ("seed", "highs")
+        ("passages-1", "cbc"),
+        ("passages-1", "highs"),
+        ("seed", "cbc"),
+        ("seed", "highs"),
     ]
     for row in rows:
         assert row["status"] == "optimal" and row["matches_bound"] == "True"

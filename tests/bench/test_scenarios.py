@@ -6,8 +6,8 @@ import random
 
 import pytest
 import yaml
-
 from conftest import SEED_SPEC, SEED_WORLD
+
 from itmp_cli.bench import scenarios
 from itmp_cli.check.diagnose import check_references
 from itmp_cli.errors import InputError

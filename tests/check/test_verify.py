@@ -10,8 +10,8 @@ from typing import Any
 
 import pytest
 
-from itmp_cli.spec.parser import parse_formula
 from itmp_cli.check.verify import Violation, trace_tasks, truth_values, verify_plan
+from itmp_cli.spec.parser import parse_formula
 from itmp_cli.world import World, load_world, parse_world
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -158,8 +158,7 @@ def test_dropping_the_object_elsewhere_fails_the_dropoff_task(seed_plan: dict[st
     seed_plan["objective"]["value"] = 41900.0
     violations = seed_violations(seed_plan)
     assert [v.kind for v in violations] == ["spec"]
-    assert ("task chain: DropOff[1, (-4000, 4000)] is never achieved after PickUp[1] at k=2"
-            in violations[0].message)
+    assert "task chain: DropOff[1, (-4000, 4000)] is never achieved after PickUp[1] at k=2" in violations[0].message
 
 
 def test_teleported_carried_object_is_an_object_violation(seed_plan: dict[str, Any]) -> None:
@@ -231,6 +230,7 @@ def _drop(key: str) -> Callable[[dict[str, Any]], Any]:
     def mutate(plan: dict[str, Any]) -> dict[str, Any]:
         del plan[key]
         return plan
+
     return mutate
 
 
@@ -238,6 +238,7 @@ def _edit_waypoint(k: int, key: str, value: Any) -> Callable[[dict[str, Any]], A
     def mutate(plan: dict[str, Any]) -> dict[str, Any]:
         plan["waypoints"][k][key] = value
         return plan
+
     return mutate
 
 
@@ -251,6 +252,7 @@ def _set(key: str, value: Any) -> Callable[[dict[str, Any]], Any]:
     def mutate(plan: dict[str, Any]) -> dict[str, Any]:
         plan[key] = value
         return plan
+
     return mutate
 
 
@@ -282,9 +284,7 @@ MALFORMED = {
 
 
 @pytest.mark.parametrize("mutate", MALFORMED.values(), ids=MALFORMED.keys())
-def test_malformed_plan_is_a_format_violation(
-    seed_plan: dict[str, Any], mutate: Callable[[dict[str, Any]], Any]
-) -> None:
+def test_malformed_plan_is_a_format_violation(seed_plan: dict[str, Any], mutate: Callable[[dict[str, Any]], Any]) -> None:
     plan = mutate(copy.deepcopy(seed_plan))
     violations = seed_violations(plan)
     assert len(violations) == 1 and violations[0].kind == "format"
@@ -325,10 +325,28 @@ regions: {r: {x: [0, 2], y: [-1, 1]}}
 )
 
 
-def waypoint(k: int, primitive: str, x: float, y: float = 0.0, *, theta: float = 0.0, obj: int | None = None,
-             carrying: int | None = None, obj_at: tuple[float, float] = (10.0, 0.0)) -> dict[str, Any]:
-    return {"carrying": carrying, "k": k, "object": obj, "objects": {"1": list(obj_at)}, "primitive": primitive,
-            "target": None, "theta": theta, "x": x, "y": y}
+def waypoint(
+    k: int,
+    primitive: str,
+    x: float,
+    y: float = 0.0,
+    *,
+    theta: float = 0.0,
+    obj: int | None = None,
+    carrying: int | None = None,
+    obj_at: tuple[float, float] = (10.0, 0.0),
+) -> dict[str, Any]:
+    return {
+        "carrying": carrying,
+        "k": k,
+        "object": obj,
+        "objects": {"1": list(obj_at)},
+        "primitive": primitive,
+        "target": None,
+        "theta": theta,
+        "x": x,
+        "y": y,
+    }
 
 
 def trace_plan(waypoints: list[dict[str, Any]]) -> dict[str, Any]:
@@ -405,9 +423,19 @@ def test_stuttering_terms(text: str, expected: list[bool]) -> None:
 @pytest.mark.parametrize(
     ("relation", "holds"),
     [
-        ("x <= 4.995", T), ("x <= 4.98", F), ("x > 4.98", T), ("x > 4.995", F),
-        ("x >= 5.005", T), ("x >= 5.02", F), ("x < 5.02", T), ("x < 5.005", F),
-        ("x = 5.005", T), ("x = 4.995", T), ("x = 5.02", F), ("x != 5.02", T), ("x != 4.995", F),
+        ("x <= 4.995", T),
+        ("x <= 4.98", F),
+        ("x > 4.98", T),
+        ("x > 4.995", F),
+        ("x >= 5.005", T),
+        ("x >= 5.02", F),
+        ("x < 5.02", T),
+        ("x < 5.005", F),
+        ("x = 5.005", T),
+        ("x = 4.995", T),
+        ("x = 5.02", F),
+        ("x != 5.02", T),
+        ("x != 4.995", F),
     ],
 )
 def test_tolerance_table(relation: str, holds: bool) -> None:
@@ -459,14 +487,16 @@ def test_task_atoms_are_events_never_true_at_zero() -> None:
 
 def pick_and_drop() -> dict[str, Any]:
     """Go in front of object 1, pick it, carry it to (6, 0), drop it."""
-    return trace_plan([
-        waypoint(0, "Start", 0.0),
-        waypoint(1, "GoTo", 9.0),
-        waypoint(2, "PickUp", 9.0, obj=1, carrying=1),
-        waypoint(3, "GoTo", 5.0, carrying=1, obj_at=(6.0, 0.0)),
-        waypoint(4, "DropOff", 5.0, obj=1, obj_at=(6.0, 0.0)),
-        waypoint(5, "Stay", 5.0, obj_at=(6.0, 0.0)),
-    ])
+    return trace_plan(
+        [
+            waypoint(0, "Start", 0.0),
+            waypoint(1, "GoTo", 9.0),
+            waypoint(2, "PickUp", 9.0, obj=1, carrying=1),
+            waypoint(3, "GoTo", 5.0, carrying=1, obj_at=(6.0, 0.0)),
+            waypoint(4, "DropOff", 5.0, obj=1, obj_at=(6.0, 0.0)),
+            waypoint(5, "Stay", 5.0, obj_at=(6.0, 0.0)),
+        ]
+    )
 
 
 @pytest.mark.parametrize(
@@ -501,5 +531,4 @@ def test_stay_must_not_change_anything() -> None:
 def test_pickup_of_an_object_the_world_lacks(seed_plan: dict[str, Any]) -> None:
     seed_plan["waypoints"][2]["object"] = 7
     primitive = only(seed_violations(seed_plan), "primitive")
-    assert any("step 1 -> 2 (PickUp[7]) handles object 7, which the world does not have" in v.message
-               for v in primitive)
+    assert any("step 1 -> 2 (PickUp[7]) handles object 7, which the world does not have" in v.message for v in primitive)

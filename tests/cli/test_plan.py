@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-
 from conftest import OPERATOR_CASES, ROOT, SEED_SPEC, SEED_WORLD, run_itmp, run_itmp_process
+
 from itmp_cli.backends import Status
 from itmp_cli.backends.milp import _status
 from itmp_cli.errors import NoPlanError
@@ -22,12 +22,21 @@ def plan_for(text: str, world, **request) -> dict:
     return Planner(mission, world, Request(**request)).plan().to_json(timing=False)
 
 
-@pytest.mark.parametrize("solver, always_solve", [("cbc", True), ("highs", True), ("cbc", False)])
-def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str, always_solve: bool) -> None:
+@pytest.mark.parametrize(
+    "solver, always_solve, reported",
+    [
+        ("cbc", True, {"chosen_by": "user", "name": "cbc", "used": True}),
+        ("highs", True, {"chosen_by": "user", "name": "highs", "used": True}),
+        ("cbc", False, {"chosen_by": "user", "name": "cbc", "used": False}),
+        ("auto", False, {"chosen_by": "auto", "name": "none", "used": False}),
+        ("auto", True, {"chosen_by": "auto", "name": "cpsat", "used": True}),
+    ],
+)
+def test_seed_plan_is_optimal_with_increasing_task_instants(seed_world, solver: str, always_solve: bool, reported: dict) -> None:
     plan = plan_for(SEED_SPEC.read_text(), seed_world, solver=solver, always_solve=always_solve)
     assert plan["status"] == "optimal"
     # the exact-geometry first plan meets the bound: the solver runs only when asked to
-    assert plan["solver"] == {"name": solver, "used": always_solve}
+    assert plan["solver"] == reported
     assert plan["objective"] == {"kind": "manhattan", "value": 42500.0, "values": {"manhattan": 42500.0}, "bound": 42500.0}
     assert plan["optimality"] == "global"  # the exact chain of shortest legs: no horizon does better
     assert plan["horizon"] == 8 and plan["verified"] is True
@@ -51,7 +60,11 @@ def test_feasible_and_waypoint_objectives(seed_world) -> None:
     assert feasible["objective"] == {"kind": "feasible", "value": 0.0, "values": {"feasible": 0.0}, "bound": None}
     fewest = plan_for(spec, seed_world, objective="waypoints")  # fewest GoTo steps, then the shortest
     assert fewest["objective"] == {
-        "kind": "waypoints,manhattan", "value": 6.0, "values": {"waypoints": 6.0, "manhattan": 42500.0}, "bound": None}
+        "kind": "waypoints,manhattan",
+        "value": 6.0,
+        "values": {"waypoints": 6.0, "manhattan": 42500.0},
+        "bound": None,
+    }
     assert sum(w["primitive"] == "GoTo" for w in fewest["waypoints"]) == 6
     moves = fewest["waypoints"]
     length = sum(abs(b["x"] - a["x"]) + abs(b["y"] - a["y"]) for a, b in zip(moves, moves[1:]))
@@ -180,7 +193,8 @@ def test_check_prints_the_normalised_formula(tmp_path: Path) -> None:
         ("F GoHome", ("--objective", "fastest"), 2, "unknown objective 'fastest'"),
         ("F GoHome", ("--objective", "euclidean,manhattan"), 2, "'euclidean' can only be the last"),
         ("F GoHome", ("--horizon", "0"), 2, "--horizon"),
-        ("F GoHome", ("--export-model", "model.txt"), 2, "needs a .lp or .mps file"),
+        ("F GoHome", ("--export-model", "model.txt"), 2, "needs a file name ending in .lp, .mps, .smt2, .pb, .pbtxt, got"),
+        ("F GoHome", ("--solver", "cbc", "--export-model", "model.smt2"), 2, "with cbc needs a .lp or .mps file"),
     ],
 )
 def test_exit_codes_and_messages(tmp_path: Path, spec_text: str, args: tuple[str, ...], code: int, fragment: str) -> None:
@@ -228,10 +242,13 @@ def test_large_coefficients_survive_rounding(seed_world, mission: str) -> None:
 def test_odd_approach_headings_survive_rounding() -> None:
     from itmp_cli.world import World
 
-    world = World.model_validate({
-        "workspace": {"x": [0, 20000], "y": [0, 20000]}, "robot": {"start": [1000, 1000], "size": 4000},
-        "objects": [{"id": 1, "position": [10000, 10000], "approach": [10.0004]}],
-    })
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 20000], "y": [0, 20000]},
+            "robot": {"start": [1000, 1000], "size": 4000},
+            "objects": [{"id": 1, "position": [10000, 10000], "approach": [10.0004]}],
+        }
+    )
     assert world.object(1).approach == (10.0,)
     plan = plan_for("F PickUp[1]", world)
     assert plan["verified"] is True and plan["waypoints"][-1]["theta"] == 10.0
@@ -263,11 +280,11 @@ def test_a_plan_the_time_limit_left_unproven_gets_a_warning_on_stderr(tmp_path: 
     # pickdrop-2: CBC holds the first plan at once but cannot prove it within a few seconds
     written = run_itmp("bench", "--family", "pickdrop", "--sizes", "2", "--write-scenarios", str(tmp_path))
     spec, world = written.stdout.split()
-    done = run_itmp("plan", spec, world, "--time-limit", "2", "--format", "json")
+    done = run_itmp("plan", spec, world, "--solver", "cbc", "--time-limit", "2", "--format", "json")
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["status"] == "feasible"
     assert "warning: the time limit stopped cbc before it proved this plan optimal" in done.stderr
-    quiet = run_itmp("plan", spec, world, "--time-limit", "2", "--format", "json", "--quiet")
+    quiet = run_itmp("plan", spec, world, "--solver", "cbc", "--time-limit", "2", "--format", "json", "--quiet")
     assert quiet.returncode == 0 and quiet.stderr == ""
 
 
@@ -289,7 +306,7 @@ def test_a_search_the_time_limit_cut_short_says_so(seed_world) -> None:
     # and here the "solver" runs out of time there
     from itmp_cli.backends import Result, Status
 
-    planner = Planner(ast.Mission(parse_formula("F (x >= -3000 & y >= -1000)")), seed_world, Request(time_limit=30))
+    planner = Planner(ast.Mission(parse_formula("F (x >= -3000 & y >= -1000)")), seed_world, Request(solver="cbc", time_limit=30))
     real, calls = planner.backend.solve, []
 
     def limited(model, **options):

@@ -20,12 +20,14 @@ ROUNDING = 1e-3
 
 
 def world(obstacles: list[tuple[float, float, float, float]], goal=(100, 100)) -> World:
-    return World.model_validate({
-        "workspace": {"x": [0, 100], "y": [0, 100]},
-        "robot": {"start": [0, 0], "size": 2},
-        "obstacles": [{"name": f"o{i}", "x": [a, b], "y": [c, d]} for i, (a, b, c, d) in enumerate(obstacles)],
-        "locations": {"goal": list(goal)},
-    })
+    return World.model_validate(
+        {
+            "workspace": {"x": [0, 100], "y": [0, 100]},
+            "robot": {"start": [0, 0], "size": 2},
+            "obstacles": [{"name": f"o{i}", "x": [a, b], "y": [c, d]} for i, (a, b, c, d) in enumerate(obstacles)],
+            "locations": {"goal": list(goal)},
+        }
+    )
 
 
 def euclidean_plan(w: World, horizon: int | None = None, objective: str = "euclidean") -> dict:
@@ -81,8 +83,10 @@ def test_automatic_horizon_and_a_lexicographic_sequence() -> None:
 
 
 @settings(max_examples=12, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
-@given(st.tuples(st.integers(5, 80), st.integers(5, 80), st.integers(5, 40), st.integers(5, 40)),
-       st.tuples(st.integers(0, 100), st.integers(0, 100)))
+@given(
+    st.tuples(st.integers(5, 80), st.integers(5, 80), st.integers(5, 40), st.integers(5, 40)),
+    st.tuples(st.integers(0, 100), st.integers(0, 100)),
+)
 def test_one_box_worlds_match_the_oracle(box: tuple[int, int, int, int], goal: tuple[int, int]) -> None:
     # Around one rectangle every segment of the shortest path obeys the side rule (docs/encoding.md).
     x, y, w_, h = box

@@ -46,7 +46,9 @@ def test_svg_has_the_title_and_labels(tmp_path, seed_plan, seed_world):
     assert root.tag.endswith("svg")
     texts = ["".join(e.itertext()) for e in root.iter() if e.tag.endswith("text")]
     title = next(t for t in texts if "42500" in t)
-    assert "manhattan" in title and "optimal (global)" in title and "cbc" in title and "seed mission" in title
+    assert (
+        "manhattan" in title and "optimal (global)" in title and "solver none (not needed)" in title and "seed mission" in title
+    )
     for label in ("PickUp[1] @ 2", "DropOff[1, (-4000, 4000)] @ 5", "GoHome @ 8", "wall", "zone", "dock", "obj 1"):
         assert any(label in t for t in texts), label
     assert [p.name for p in tmp_path.iterdir()] == ["seed.svg"]
@@ -103,10 +105,28 @@ def test_a_plan_without_tasks_or_objects(tmp_path, seed_world):
         "tasks": [],
         "verified": True,
         "waypoints": [
-            {"carrying": None, "k": 0, "object": None, "objects": {}, "primitive": "Start", "target": None,
-             "theta": 45.0, "x": -4000.0, "y": -2000.0},
-            {"carrying": None, "k": 1, "object": None, "objects": {}, "primitive": "GoTo",
-             "target": [0.0, -1000.0], "theta": 45.0, "x": 0.0, "y": -1000.0},
+            {
+                "carrying": None,
+                "k": 0,
+                "object": None,
+                "objects": {},
+                "primitive": "Start",
+                "target": None,
+                "theta": 45.0,
+                "x": -4000.0,
+                "y": -2000.0,
+            },
+            {
+                "carrying": None,
+                "k": 1,
+                "object": None,
+                "objects": {},
+                "primitive": "GoTo",
+                "target": [0.0, -1000.0],
+                "theta": 45.0,
+                "x": 0.0,
+                "y": -1000.0,
+            },
         ],
     }
     out = tmp_path / "bare.svg"

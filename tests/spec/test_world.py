@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from conftest import SEED_WORLD
 
 from itmp_cli.errors import WorldError
 from itmp_cli.world import parse_world, pose_offset
-
-from conftest import SEED_WORLD
 
 SEED = SEED_WORLD.read_text()
 
@@ -16,21 +15,25 @@ def test_seed_world(seed_world) -> None:
     assert seed_world.workspace.x.lo == -5000 and seed_world.workspace.y.hi == 4000
     assert seed_world.robot.home_point == (-4000, -2000) and seed_world.robot.clearance == 300
     assert seed_world.object(1).approach == (0.0,)
-    (name, wall), = seed_world.inflated_obstacles()
+    ((name, wall),) = seed_world.inflated_obstacles()
     assert name == "wall" and (wall.x.lo, wall.x.hi, wall.y.lo, wall.y.hi) == (-5300, 3250, 350, 3450)
     assert seed_world.headings() == (0.0, 90.0, 180.0, 270.0)
 
 
 def test_defaults() -> None:
-    w = parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 2}\nobjects: [{id: 3, position: [5, 5]}]\n")
+    w = parse_world(
+        "workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 2}\nobjects: [{id: 3, position: [5, 5]}]\n"
+    )
     assert w.robot.heading == 0 and w.robot.home_point == (1, 1)
     assert w.object(3).approach == (0.0, 90.0, 180.0, 270.0)
     assert w.obstacles == () and w.locations == {} and w.regions == {}
 
 
 def test_headings_normalised() -> None:
-    w = parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 2, heading: -90}\n"
-                    "objects: [{id: 1, position: [5, 5], approach: [450, -180]}]\n")
+    w = parse_world(
+        "workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 2, heading: -90}\n"
+        "objects: [{id: 1, position: [5, 5], approach: [450, -180]}]\n"
+    )
     assert w.object(1).approach == (90.0, 180.0)
     assert w.headings() == (0.0, 90.0, 180.0, 270.0)
 
