@@ -89,6 +89,10 @@ def exporter(solver: str, suffix: str) -> Backend:
     return backend
 
 
+AUTO_CHOICES = ("cpsat", "highs")
+"""The solvers ``choose`` picks from."""
+
+
 def choose(model: Model) -> tuple[str, str]:
     """The rule of ``--solver auto`` for a model: (solver name, why), the same for the same model.
 
@@ -96,9 +100,9 @@ def choose(model: Model) -> tuple[str, str]:
     grid: go-to and pick-and-drop missions, difference constraints); HiGHS otherwise (Euclidean
     objectives, relations over several coordinates). docs/benchmarks.md has the measurements.
     """
-    from .cpsat import CpSatBackend
+    from .cpsat import decline_reason
 
-    reason = CpSatBackend().decline_reason(model)
+    reason = decline_reason(model)
     if reason is None:
         return "cpsat", "an exact integer model"
     return "highs", f"CP-SAT declines the model: {reason}"

@@ -284,6 +284,15 @@ class Lowering:
                 self.cp.add_hint(column, min(max(round(value * self.grid.scale), lo), hi))
 
 
+def decline_reason(model: Model, *, optimise: bool = True) -> str | None:
+    """Why CP-SAT cannot solve ``model`` exactly, in one sentence; None when it can (OR-Tools not needed)."""
+    try:
+        Grid(model, optimise)
+    except Decline as e:
+        return str(e)
+    return None
+
+
 class CpSatBackend:
     """OR-Tools CP-SAT on the model's integer form; declines models no integer grid holds exactly.
 
@@ -297,13 +306,13 @@ class CpSatBackend:
     export_suffixes = (".pb", ".pbtxt")
     """Binary or text protocol buffer (CpModelProto). One-dot suffixes, so ``Path(name).suffix`` tells them apart."""
 
+    def __init__(self) -> None:
+        # Like the other back ends, the solver's library is loaded with the back end (cp_model brings
+        # pandas and numpy: about 0.3 s), not inside the first solve's clock.
+        import ortools.sat.python.cp_model  # noqa: F401
+
     def decline_reason(self, model: Model, *, optimise: bool = True) -> str | None:
-        """Why CP-SAT cannot solve ``model`` exactly, in one sentence; None when it can."""
-        try:
-            Grid(model, optimise)
-        except Decline as e:
-            return str(e)
-        return None
+        return decline_reason(model, optimise=optimise)
 
     def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
         started = time.perf_counter()

@@ -49,6 +49,7 @@ COLUMNS = (
     "optimality",
     "horizon",
     "solver_used",
+    "solver_ran",
     "binaries",
     "constraints",
     "build_ms",
@@ -77,7 +78,7 @@ class Preset:
 PRESETS: dict[str, Preset] = {
     "quick": Preset(
         {"seed": (1,), "passages": (1, 2, 4), "maze": (3, 4), "clutter": (10, 40), "pickdrop": (1, 2)},
-        ("cbc", "highs", "z3", REFERENCE),
+        ("auto", "cpsat", "cbc", "highs", "z3", REFERENCE),
         20.0,
     ),
     "full": Preset(
@@ -88,7 +89,7 @@ PRESETS: dict[str, Preset] = {
             "clutter": (10, 20, 40, 80, 160),
             "pickdrop": (1, 2, 3, 4, 5),
         },
-        ("cbc", "highs", "z3", REFERENCE),
+        ("auto", "cpsat", "cbc", "highs", "z3", REFERENCE),
         120.0,
     ),
 }
@@ -119,7 +120,7 @@ def configure(
     always_solve: bool = False,
 ) -> Config:
     """Merge explicit choices over a preset; names are checked here, before any run starts."""
-    from ..backends import get_backend
+    from ..backends import get_backend, solver_name
     from ..model.encoder import FORMULATIONS
     from .scenarios import FAMILIES, generate
 
@@ -139,7 +140,7 @@ def configure(
     usable = []
     for name in dict.fromkeys(solvers or preset.solvers):
         try:
-            usable.append(name if name == REFERENCE and get_backend("z3") else get_backend(name).name)  # z3-direct needs z3
+            usable.append(name if name == REFERENCE and get_backend("z3") else solver_name(name))  # z3-direct needs z3
         except InputError as e:
             if solvers:
                 raise
@@ -194,7 +195,7 @@ def run_one(
     """Plan one instance as ``itmp plan`` would and measure it; errors become statuses."""
     if solver == REFERENCE:
         return run_reference(family, size, time_limit)
-    from ..backends import Status, get_backend
+    from ..backends import AUTO, AUTO_CHOICES, Status, get_backend
     from ..planning.planner import Planner, Request
     from ..spec import ast, parse_formula
     from ..world import World
@@ -215,7 +216,9 @@ def run_one(
     planner: Planner | None = None
     loading = time.perf_counter()
     with contextlib.suppress(InputError):  # an unknown solver is reported by the run below
-        get_backend(solver)  # loads the solver's library: paid once per process, not per plan
+        # Load the solver's library (for auto, each it may choose): paid once per process, not per plan.
+        for name in AUTO_CHOICES if solver == AUTO else (solver,):
+            get_backend(name)
     started = time.perf_counter()
     row["import_ms"] = round((started - loading) * 1000, 1)
     try:
@@ -229,6 +232,7 @@ def run_one(
             matches_bound=None if plan.bound is None else plan.optimality == "global",
             horizon=plan.horizon,
             solver_used=plan.solver_used,
+            solver_ran=plan.solver if plan.solver_used else "none",
         )
     except NoPlanError as e:
         row.update(status="no-plan", message=str(e).splitlines()[0])
@@ -375,7 +379,7 @@ def render_table(rows: list[dict[str, Any]], config: Config) -> str:
         table.add_row(
             r["family"],
             str(r["size"]),
-            r["solver"],
+            r["solver"] + (f" → {r['solver_ran']}" if r["solver"] == "auto" and r.get("solver_ran") else ""),
             r["formulation"],
             r["status"],
             _number(r["objective"]),

@@ -361,9 +361,9 @@ def test_registry_knows_cpsat_without_importing_ortools_early() -> None:
     assert get_backend(" CpSat ").name == "cpsat"
     assert "cpsat" in dict(available_solvers())
     probe = (
-        "import sys; import itmp_cli.backends; from itmp_cli.backends.cpsat import CpSatBackend;"
+        "import sys; from itmp_cli.backends import choose;"
         "from itmp_cli.model.core import Model; m = Model(); m.binary('b');"
-        "assert CpSatBackend().decline_reason(m) is None; print('ortools' in sys.modules)"
+        "assert choose(m)[0] == 'cpsat'; print('ortools' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, timeout=60).stdout
     assert out.strip() == "False"
