@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
-from rich.console import Console
 
 from . import __version__
 from .errors import InputError, ItmpError, VerificationError
@@ -35,7 +34,12 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     help="Optimized integrated task and motion planning: CLTLB(D) missions to optimal waypoint plans.",
 )
-err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def say(message: str) -> None:
+    """One line on stderr, as it is: warnings, progress and errors (stdout is for the result only)."""
+    sys.stderr.write(message + "\n")
+    sys.stderr.flush()
 
 
 def _version(value: bool) -> None:
@@ -80,7 +84,7 @@ def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission
         check_references(mission, world, mission.text)
     if not quiet:
         for warning in warnings_for(mission):
-            err.print(f"warning: {warning}", markup=False)
+            say(f"warning: {warning}")
     return mission, world
 
 
@@ -90,17 +94,17 @@ def _reported() -> Iterator[None]:
     try:
         yield
     except ItmpError as e:
-        err.print(f"error: {e}", markup=False)
+        say(f"error: {e}")
         raise typer.Exit(e.exit_code) from None
     except KeyboardInterrupt:
-        err.print("interrupted", markup=False)
+        say("interrupted")
         raise typer.Exit(130) from None
     except (typer.Exit, typer.Abort):
         raise
     except Exception as e:  # a bug of ours: say so plainly
         if os.environ.get("ITMP_DEBUG"):
             raise
-        err.print(f"internal error: {type(e).__name__}: {e} (set ITMP_DEBUG=1 for a traceback)", markup=False)
+        say(f"internal error: {type(e).__name__}: {e} (set ITMP_DEBUG=1 for a traceback)")
         raise typer.Exit(3) from None
 
 
@@ -171,7 +175,7 @@ def plan(
             objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
         )
         show = not quiet and (progress or sys.stderr.isatty())
-        planner = Planner(mission, w, request, (lambda msg: err.print(f"itmp: {msg}", markup=False)) if show else None)
+        planner = Planner(mission, w, request, (lambda msg: say(f"itmp: {msg}")) if show else None)
         result = planner.plan()
         if writer is not None and planner.chosen is not None:
             model = planner.export_model()
@@ -185,16 +189,14 @@ def plan(
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
         if result.status == "feasible" and objective != "feasible" and limited and not quiet:
-            err.print(
+            say(
                 f"warning: the time limit stopped {result.solver} before it proved this plan optimal; another "
-                "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)",
-                markup=False,
+                "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)"
             )
         elif planner.search_cut_short is not None and not quiet:
-            err.print(
+            say(
                 f"warning: the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
-                "horizon may still hold a better plan (optimality: horizon means this horizon only)",
-                markup=False,
+                "horizon may still hold a better plan (optimality: horizon means this horizon only)"
             )
 
 
@@ -298,9 +300,9 @@ def bench(
             size_list = None if sizes is None else [int(s) for s in sizes.split(",") if s.strip()]
         except ValueError:
             raise InputError(f"--sizes needs comma-separated whole numbers, got '{sizes}'") from None
-        say = (lambda _msg: None) if quiet else (lambda msg: err.print(msg, markup=False))
+        report = (lambda _msg: None) if quiet else say
         config = benchmarks.configure(
-            "full" if full else "quick", family, size_list, solver, formulation, time_limit, baseline, say, always_solve
+            "full" if full else "quick", family, size_list, solver, formulation, time_limit, baseline, report, always_solve
         )
         if write_scenarios is not None:
             typer.echo("\n".join(str(p) for p in benchmarks.write_scenarios(config, write_scenarios)))
@@ -309,7 +311,7 @@ def bench(
             benchmarks.report_text([], config, output)  # a bad suffix fails now, not after the runs
         if plot_file is not None:
             benchmarks.require_matplotlib()
-        rows = benchmarks.run_bench(config, say)
+        rows = benchmarks.run_bench(config, report)
         sys.stdout.write(benchmarks.render_table(rows, config))
         sys.stdout.flush()
         if output is not None:
