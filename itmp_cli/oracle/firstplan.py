@@ -1,42 +1,22 @@
 """A first plan from exact geometry, for missions that force a task chain.
 
 The cheapest visit of the chain's poses along exact shortest paths is a plan of
-length equal to the lower bound, once each leg is cut into segments the side
-rule accepts. When the independent checker accepts it against the whole mission,
-it is globally optimal; the planner then uses its number of steps as the horizon
-and hands it to the solver as a start, so the MILP only has to confirm it.
+length equal to the lower bound; among those visits it takes the fewest steps,
+every step a straight segment the side rule accepts (geometry.fewest_step_chain).
+When the independent checker accepts it against the whole mission, it is globally
+optimal; the planner then uses its number of steps as the first horizon, settles
+every horizon from there on with it (padded with Stay steps), and hands it to the
+solver as a start where a solver runs.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 from ..check.verify import verify_plan
 from ..plan import Objective, Primitive, Waypoint
 from ..spec import ast
-from ..world import Rect, World, normalise_heading, pose_offset
+from ..world import World, normalise_heading, pose_offset
 from .bounds import Stage, chain_stages
-from .geometry import Pt, chain_path, side_rule_holds
-
-
-def shortcut(points: Sequence[Pt], obstacles: Sequence[Rect]) -> list[Pt]:
-    """The points after the first, keeping only those needed so that every segment obeys the side rule.
-
-    On a shortest path a valid straight segment between two of its points is as long as the part it
-    replaces (no shorter, as the path is shortest; no longer, by the triangle inequality), so the
-    length is kept while the number of steps drops.
-    """
-    kept: list[Pt] = []
-    i = 0
-    while i < len(points) - 1:
-        j = next(
-            j
-            for j in range(len(points) - 1, i, -1)
-            if j == i + 1 or all(side_rule_holds(points[i], points[j], r) for r in obstacles)
-        )
-        kept.append(points[j])
-        i = j
-    return kept
+from .geometry import Pt, fewest_step_chain
 
 
 class _Trace:
@@ -69,28 +49,49 @@ class _Trace:
 
 
 def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], float, list[Stage]] | None:
-    """A plan along the exact shortest legs of the mission's forced chain, its Manhattan length and the
-    chain's stages, when the checker accepts it for the whole mission."""
+    """A plan along the exact shortest legs of the mission's forced chain with the fewest steps, its
+    Manhattan length and the chain's stages, when the checker accepts it for the whole mission."""
     stages = chain_stages(mission.formula, world, later_pickups=True)
     if not stages:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]
-    chain = chain_path(world.robot.start, [s.points for s in stages], world.workspace, obstacles)
+    moves = [isinstance(stage.task, (ast.GoTo, ast.GoHome)) for stage in stages]
+    start_heading = normalise_heading(world.robot.heading)
+
+    def in_place(s: int, previous: int | None, index: int) -> int:
+        """Steps of stage s when the robot is already at its pose: a GoTo step that ends there, or the
+        handling step, after a turn on the spot unless the heading is already right or free to be set
+        (the last step of a GoTo stage may turn to it)."""
+        if moves[s]:
+            return 1
+        heading = stages[s].poses[index][0]
+        before = start_heading if previous is None else None if moves[s - 1] else stages[s - 1].poses[previous][0]
+        return 1 + int(before is not None and heading is not None and heading != before)
+
+    chain = fewest_step_chain(
+        world.robot.start, [s.points for s in stages], world.workspace, obstacles, [0 if m else 1 for m in moves], in_place
+    )
     if chain is None:
         return None
     trace = _Trace(world)
-    for stage, choice, leg in zip(stages, chain.choices, chain.legs):
+    for s, (stage, choice, leg) in enumerate(zip(stages, chain.choices, chain.legs)):
         heading, _ = stage.poses[choice]
-        segments = shortcut(leg.points, obstacles)
+        segments = leg[1:]
         carrying = trace.last.carrying
+        if moves[s]:
+            # A GoTo stage's last step may turn to what the next stage needs, if that stage does not move.
+            after = None
+            if s + 1 < len(stages) and len(chain.legs[s + 1]) == 1:
+                after = stages[s + 1].poses[chain.choices[s + 1]][0]
+            ends = segments or [(trace.last.x, trace.last.y)]  # the event needs a GoTo that ends here
+            for n, point in enumerate(ends):
+                turn = after if n == len(ends) - 1 and after is not None else trace.last.theta
+                trace.step(Primitive.GOTO, point, turn, carrying)
+            continue
         for n, point in enumerate(segments):
             last = n == len(segments) - 1
             trace.step(Primitive.GOTO, point, heading if last and heading is not None else trace.last.theta, carrying)
         here = (trace.last.x, trace.last.y)
-        if isinstance(stage.task, (ast.GoTo, ast.GoHome)):
-            if not segments:
-                trace.step(Primitive.GOTO, here, trace.last.theta, carrying)  # the event needs a GoTo that ends here
-            continue
         if heading is not None and heading != trace.last.theta:
             trace.step(Primitive.GOTO, here, heading, carrying)  # turn on the spot
         if isinstance(stage.task, ast.PickUp):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from bisect import bisect_left, bisect_right
+from bisect import bisect_left, bisect_right, insort
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import accumulate
@@ -115,6 +115,105 @@ def chain_path(
     return Chain(cost, tuple(reversed(choices)), tuple(reversed(legs)))
 
 
+@dataclass(frozen=True)
+class StepChain:
+    """The visit of one candidate per stage with the least length, and among those the fewest steps."""
+
+    cost: float
+    steps: int
+    """Steps of the legs plus each stage's own (``after`` and ``in_place`` of ``fewest_step_chain``)."""
+    choices: tuple[int, ...]
+    legs: tuple[tuple[Pt, ...], ...]
+    """Per leg: the point it starts from, then the end of each of its steps (just the point: no step)."""
+
+
+def fewest_step_chain(
+    start: Pt,
+    stages: Sequence[Sequence[Pt]],
+    workspace: Rect,
+    obstacles: Sequence[Rect],
+    after: Sequence[int],
+    in_place: Callable[[int, int | None, int], int],
+) -> StepChain | None:
+    """The cheapest visit of one candidate of every stage in order (Manhattan), and among the cheapest
+    the one with the fewest steps, every step a straight segment that keeps the side rule.
+
+    A stage adds ``after[s]`` steps of its own when its leg has steps, and ``in_place(s, previous, index)``
+    steps when the leg has none (the candidate is where the previous stage's candidate ``previous`` is,
+    None for the start). A layered dynamic programme over (cost, steps), compared in that order: each layer
+    is one multi-source ``_HananGrid.fewest_steps``. None if ``start`` is not free or a stage is unreachable.
+    """
+    origin = _as_point(start)
+    if not free(origin, workspace, obstacles):
+        return None
+    layers = [[(i, c) for i, c in enumerate(map(_as_point, stage)) if free(c, workspace, obstacles)] for stage in stages]
+    grid = _HananGrid([origin, *(c for layer in layers for _, c in layer)], workspace, obstacles)
+    span = grid.xs[-1] - grid.xs[0] + grid.ys[-1] - grid.ys[0]
+    # The states of a layer are its candidates (index, point), each with its best (cost, steps) and a way
+    # back: the position of the state before it in the previous layer, and the leg's points.
+    before: list[tuple[int | None, Pt]] = [(None, origin)]
+    labels: list[tuple[float, int] | None] = [(0.0, 0)]
+    back: list[list[tuple[int, tuple[Pt, ...]] | None]] = []
+    for s, layer in enumerate(layers):
+        tolerance = 1e-9 * (1.0 + span + max(label[0] for label in labels if label is not None))
+        sources: dict[Pt, tuple[float, int]] = {}
+        source_of: dict[Pt, int] = {}  # the state a leg with steps from that point continues
+        for n, ((_, p), label) in enumerate(zip(before, labels)):
+            if label is not None and (p not in sources or _before(label, sources[p], tolerance)):
+                sources[p], source_of[p] = label, n
+        stays: list[list[tuple[tuple[float, int], tuple[int, tuple[Pt, ...]]]]] = []
+        enough: dict[Pt, int] = {}  # a leg with steps must beat staying put
+        for i, c in layer:
+            stay = [
+                ((label[0], label[1] + in_place(s, j, i)), (n, (c,)))
+                for n, ((j, p), label) in enumerate(zip(before, labels))
+                if label is not None and p == c
+            ]
+            stays.append(stay)
+            for (_, steps), _ in stay:
+                enough[c] = min(enough.get(c, _FAR), steps - after[s])
+        found = grid.fewest_steps(sources, [c for _, c in layer], enough)
+        new_labels: list[tuple[float, int] | None] = []
+        hops: list[tuple[int, tuple[Pt, ...]] | None] = []
+        for (_, c), stay in zip(layer, stays):
+            options = list(stay)
+            if c in found:
+                cost, steps, points = found[c]
+                options.append(((cost, steps + after[s]), (source_of[points[0]], tuple(points))))
+            if not options:
+                new_labels.append(None)
+                hops.append(None)
+                continue
+            cheapest = min(cost for (cost, _), _ in options)
+            label, hop = min((o for o in options if o[0][0] <= cheapest + tolerance), key=lambda o: o[0][1])
+            new_labels.append(label)
+            hops.append(hop)
+        if all(label is None for label in new_labels):
+            return None
+        before, labels = layer, new_labels
+        back.append(hops)
+    reached = [(label, n) for n, label in enumerate(labels) if label is not None]
+    cheapest = min(label[0] for label, _ in reached)
+    tolerance = 1e-9 * (1.0 + span + cheapest)
+    (cost, steps), here = min(
+        ((label, n) for label, n in reached if label[0] <= cheapest + tolerance), key=lambda o: (o[0][1], o[1])
+    )
+    choices: list[int] = []
+    legs: list[tuple[Pt, ...]] = []
+    for layer, hops in zip(reversed(layers), reversed(back)):
+        hop = hops[here]
+        assert hop is not None
+        choices.append(layer[here][0])
+        here, points = hop
+        legs.append(points)
+    return StepChain(cost, steps, tuple(reversed(choices)), tuple(reversed(legs)))
+
+
+def _before(a: tuple[float, int], b: tuple[float, int], tolerance: float) -> bool:
+    """(cost, steps) a strictly before b: cheaper by more than the tolerance, or as cheap with fewer steps."""
+    return a[0] < b[0] - tolerance or (a[0] <= b[0] + tolerance and a[1] < b[1])
+
+
 class Graph(Protocol):
     def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
         """Each reachable target's least ``cost of a source + distance from it``, with the node path
@@ -163,6 +262,8 @@ class _HananGrid:
                         line_marks[gaps.stop] -= 1
         self._row_free: dict[int, list[bool]] = {}
         self._column_free: dict[int, list[bool]] = {}
+        self._boxes = boxes
+        self._cells_free: list[list[bool]] | None = None
 
     @staticmethod
     def _free_gaps(cache: dict[int, list[bool]], marks: dict[int, list[int]], line: int, width: int) -> list[bool]:
@@ -246,6 +347,308 @@ class _HananGrid:
                     walk = parent[walk]
                 found[t] = (best[state][0], nodes[::-1])
         return found
+
+    # ------------------------------------------------------------------ fewest steps among the shortest paths
+
+    def cells_free(self) -> list[list[bool]]:
+        """``cells_free[i][j]``: whether the open cell between the lines ``xs[i]``, ``xs[i+1]`` and ``ys[j]``,
+        ``ys[j+1]`` is free; an obstacle's interior either contains such a cell or misses it."""
+        if self._cells_free is None:
+            n_x, n_y = len(self.xs), len(self.ys)
+            marks: dict[int, list[int]] = {}
+            for x_lo, x_hi, y_lo, y_hi in self._boxes:
+                rows = _gaps_inside(self.ys, y_lo, y_hi)
+                if rows:
+                    for strip in _gaps_inside(self.xs, x_lo, x_hi):
+                        strip_marks = marks.setdefault(strip, [0] * n_y)
+                        strip_marks[rows.start] += 1
+                        strip_marks[rows.stop] -= 1
+            open_strip = [True] * (n_y - 1)
+            self._cells_free = [
+                open_strip if (m := marks.get(i)) is None else [b == 0 for b in accumulate(m[:-1])] for i in range(n_x - 1)
+            ]
+        return self._cells_free
+
+    def fewest_steps(
+        self, sources: dict[Pt, tuple[float, int]], targets: Sequence[Pt], enough: dict[Pt, int] | None = None
+    ) -> dict[Pt, tuple[float, int, list[Pt]]]:
+        """For each target reached from a source by at least one step, the least (cost, steps) in that order
+        and the ends of the steps, from the source to the target.
+
+        A source is a (cost, steps) pair; a path from it adds its length to the cost and its number of
+        steps to the steps. A step is a straight segment between two grid nodes whose bounding box meets no
+        obstacle's interior (the side rule of docs/encoding.md). ``enough[t]``: a number of steps at which a
+        path to ``t`` is of no more interest (the search stops looking for one there).
+
+        Exact (docs/encoding.md, "Fewest steps among the shortest paths"): the distance field ``d`` of the
+        sources over the grid is exact; a path of steps is shortest iff every step is *tight*,
+        ``d(q) = d(p) + |pq|``, and a step p -> q is tight and free iff every cell of its box is free with
+        ``d`` growing along every grid edge of the box in the step's direction (or, for a step along a grid
+        line, along every edge of it). The fewest tight steps are a breadth-first search whose levels are
+        found by sweeps.
+        """
+        xs, ys = self.xs, self.ys
+        n_y = len(ys)
+        goals: dict[int, list[Pt]] = {}
+        for t in targets:
+            i, j = self._cell(t)
+            goals.setdefault(i * n_y + j, []).append(t)
+        start: dict[int, tuple[float, int]] = {}
+        for p, label in sources.items():
+            i, j = self._cell(p)
+            k = i * n_y + j
+            if k not in start or label < start[k]:
+                start[k] = label
+        if not goals or not start:
+            return {}
+        scale = max(abs(xs[0]), abs(xs[-1]), abs(ys[0]), abs(ys[-1]), xs[-1] - xs[0] + ys[-1] - ys[0])
+        eps = 1e-9 * (1.0 + scale + max(cost for cost, _ in start.values()))
+        dist, order = self._distance_field({k: cost for k, (cost, _) in start.items()}, list(goals), eps)
+        east, north, orient = self._tight(dist, order, eps)
+        sweeps = [_Sweep(self, orient, code) for code in set(orient.values())]
+
+        caps = {k: min((enough or {}).get(t, _FAR) for t in ts) for k, ts in goals.items()}
+        pending: dict[int, list[int]] = {}
+        for k, (cost, steps) in start.items():
+            if dist[k] < math.inf and cost <= dist[k] + eps:  # a source dearer than the field starts no shortest path
+                pending.setdefault(steps, []).append(k)
+        if not pending:
+            return {}
+        label: dict[int, int] = {}
+        pred: dict[int, int] = {}
+        hits: dict[int, tuple[int, int]] = {}
+        level = min(pending)
+        frontier: list[int] = []
+        while True:
+            for k in pending.pop(level, ()):
+                if k not in label:
+                    label[k] = level
+                    frontier.append(k)
+            wanted = [g for g in goals if g not in hits and dist[g] < math.inf and level + 1 < caps[g]]
+            if not wanted:
+                break
+            if not frontier:
+                if not pending:
+                    break
+                level = min(pending)
+                continue
+            reached: list[tuple[int, int]] = []
+            _walk(frontier, east, north, n_y, reached)  # first: among equals, a node keeps a step along a line
+            for sweep in sweeps:
+                sweep.run(frontier, reached)
+            level += 1
+            frontier = []
+            for k, source in reached:
+                if k in goals and k not in hits:
+                    hits[k] = (level, source)
+                if k not in label:
+                    label[k] = level
+                    pred[k] = source
+                    frontier.append(k)
+        found: dict[Pt, tuple[float, int, list[Pt]]] = {}
+        for g, (steps, source) in hits.items():
+            nodes = [g, source]
+            while nodes[-1] in pred:
+                nodes.append(pred[nodes[-1]])
+            points = [(xs[k // n_y], ys[k % n_y]) for k in reversed(nodes)]
+            for t in goals[g]:
+                found[t] = (dist[g], steps, points)
+        return found
+
+    def _distance_field(self, sources: dict[int, float], goals: list[int], eps: float) -> tuple[list[float], list[int]]:
+        """A* from the sources (node -> cost) until every goal is settled and the estimate passes the
+        largest goal distance: every node on a shortest path to a goal then has its exact distance.
+
+        Returns the distances (inf where not settled) and the settled nodes in order."""
+        xs, ys = self.xs, self.ys
+        n_x, n_y = len(xs), len(ys)
+        goal_points = [(xs[k // n_y], ys[k % n_y]) for k in goals]
+
+        def estimate(k: int) -> float:
+            x, y = xs[k // n_y], ys[k % n_y]
+            return min(abs(x - gx) + abs(y - gy) for gx, gy in goal_points)
+
+        inf = math.inf
+        dist = [inf] * (n_x * n_y)
+        tentative = [inf] * (n_x * n_y)
+        queue: list[tuple[float, float, int]] = []
+        for k, cost in sources.items():
+            tentative[k] = cost
+            heapq.heappush(queue, (cost + estimate(k), cost, k))
+        left, limit, order = set(goals), inf, []
+        push, pop = heapq.heappush, heapq.heappop
+        while queue:
+            f, g, k = pop(queue)
+            if f > limit:
+                break
+            if dist[k] < inf or g > tentative[k]:
+                continue
+            dist[k] = g
+            order.append(k)
+            if k in left:
+                left.discard(k)
+                if not left:
+                    limit = max(dist[t] for t in goals) + eps
+            i, j = divmod(k, n_y)
+            row = self._free_gaps(self._row_free, self._row_marks, j, n_x)
+            column = self._free_gaps(self._column_free, self._column_marks, i, n_y)
+            for there, passable, step in (
+                (k + n_y, i + 1 < n_x and row[i], xs[i + 1] - xs[i] if i + 1 < n_x else 0.0),
+                (k - n_y, i > 0 and row[i - 1], xs[i] - xs[i - 1] if i > 0 else 0.0),
+                (k + 1, j + 1 < n_y and column[j], ys[j + 1] - ys[j] if j + 1 < n_y else 0.0),
+                (k - 1, j > 0 and column[j - 1], ys[j] - ys[j - 1] if j > 0 else 0.0),
+            ):
+                if passable and dist[there] == inf and g + step < tentative[there]:
+                    tentative[there] = g + step
+                    push(queue, (g + step + estimate(there), g + step, there))
+        return dist, order
+
+    def _tight(self, dist: list[float], order: list[int], eps: float) -> tuple[list[int], list[int], dict[int, int]]:
+        """Which grid edges the distance grows along, and the direction of every cell whose edges all agree.
+
+        ``east[k]`` is +1 when ``d`` grows by the edge's length from node k to its east neighbour, -1 when it
+        grows westwards, 0 otherwise (blocked, not settled, or not tight); ``north`` likewise. ``orient[k]``
+        is the direction (sx, sy) coded as ``_ORIENT[(sx, sy)]`` of the free cell whose lower-left node is k,
+        when its bottom and top edges grow in x-direction sx and its left and right edges in y-direction sy.
+        """
+        xs, ys = self.xs, self.ys
+        n_x, n_y = len(xs), len(ys)
+        inf = math.inf
+        east, north = [0] * (n_x * n_y), [0] * (n_x * n_y)
+        for k in order:
+            d = dist[k]
+            i, j = divmod(k, n_y)
+            if i + 1 < n_x and dist[k + n_y] < inf and self._free_gaps(self._row_free, self._row_marks, j, n_x)[i]:
+                grow, width = dist[k + n_y] - d, xs[i + 1] - xs[i]
+                east[k] = 1 if abs(grow - width) <= eps else -1 if abs(grow + width) <= eps else 0
+            if j + 1 < n_y and dist[k + 1] < inf and self._free_gaps(self._column_free, self._column_marks, i, n_y)[j]:
+                grow, height = dist[k + 1] - d, ys[j + 1] - ys[j]
+                north[k] = 1 if abs(grow - height) <= eps else -1 if abs(grow + height) <= eps else 0
+        cells = self.cells_free()
+        orient: dict[int, int] = {}
+        for k in order:
+            sx, sy = east[k], north[k]
+            if sx and sy and k + n_y + 1 < n_x * n_y and east[k + 1] == sx and north[k + n_y] == sy:
+                i, j = divmod(k, n_y)
+                if i + 1 < n_x and j + 1 < n_y and cells[i][j]:
+                    orient[k] = _ORIENT[sx, sy]
+        return east, north, orient
+
+
+_FAR = 1 << 30
+"""A number of steps no path needs."""
+
+_ORIENT = {(1, 1): 1, (1, -1): 2, (-1, 1): 3, (-1, -1): 4}
+
+
+class _Sweep:
+    """One breadth-first level of the fewest-steps search for the steps of one direction with a box.
+
+    In the direction's own frame (columns numbered along sx, rows along sy), a step from the node
+    (a, b) to (i, j), a < i, b < j, is tight and free iff every cell of its box is a good cell of this
+    direction; with ``down[c][j]`` the number of good cells of strip c directly below row j, that is
+    ``b >= j - down[c][j]`` for every strip c between a and i. Rows are swept in order; along a row a
+    running maximum of ``b - j`` over the columns passed (each column's highest frontier node below the
+    row) is reset when a strip's ``down`` falls short of it, and every node it survives to is reached.
+    A column whose own next strip falls short can never start a step again, so it is dropped.
+    """
+
+    def __init__(self, grid: _HananGrid, orient: dict[int, int], code: int):
+        self.n_y = n_y = len(grid.ys)
+        self.code, self.orient = code, orient
+        sx, sy = next(pair for pair, c in _ORIENT.items() if c == code)
+        cells = [k for k, c in orient.items() if c == code]
+        i_lo, i_hi = min(k // n_y for k in cells), max(k // n_y for k in cells) + 1
+        j_lo, j_hi = min(k % n_y for k in cells), max(k % n_y for k in cells) + 1
+        self.columns = list(range(i_lo, i_hi + 1)) if sx > 0 else list(range(i_hi, i_lo - 1, -1))
+        self.rows = list(range(j_lo, j_hi + 1)) if sy > 0 else list(range(j_hi, j_lo - 1, -1))
+        self.column_at = {i: q for q, i in enumerate(self.columns)}
+        self.row_at = {j: p for p, j in enumerate(self.rows)}
+        self._down: dict[int, list[int]] = {}
+
+    def down(self, q: int) -> list[int]:
+        """For the strip between column positions q-1 and q: the good cells directly below each row position."""
+        runs = self._down.get(q)
+        if runs is None:
+            strip = min(self.columns[q - 1], self.columns[q])
+            runs, run = [0], 0
+            for p in range(1, len(self.rows)):
+                run = run + 1 if self.orient.get(strip * self.n_y + min(self.rows[p - 1], self.rows[p])) == self.code else 0
+                runs.append(run)
+            self._down[q] = runs
+        return runs
+
+    def run(self, frontier: list[int], reached: list[tuple[int, int]]) -> None:
+        """Append (node, the frontier node it is reached from) for every node one step of this kind away."""
+        n_y, columns, column_at, row_at = self.n_y, self.columns, self.column_at, self.row_at
+        by_row: dict[int, list[tuple[int, int]]] = {}
+        for k in frontier:
+            q, p = column_at.get(k // n_y), row_at.get(k % n_y)
+            if q is not None and p is not None:
+                by_row.setdefault(p, []).append((q, k))
+        if not by_row:
+            return
+        last_column = len(columns) - 1
+        down, cached = self.down, self._down
+        best: dict[int, tuple[int, int]] = {}  # column position -> (row position, frontier node) of its highest
+        active: list[int] = []
+        last_row = max(by_row)
+        for p in range(min(by_row), len(self.rows)):
+            if active:
+                j = self.rows[p]
+                kept: list[int] = []
+                gain, source = None, -1  # the running maximum of b - p and the node it belongs to
+                t, n = 0, len(active)
+                q = active[0]
+                while True:
+                    room = -1 if q == last_column else (cached.get(q + 1) or down(q + 1))[p]  # good cells below, next strip
+                    if t < n and active[t] == q:
+                        b, node = best[q]
+                        if room >= p - b:
+                            kept.append(q)
+                            if gain is None or b - p > gain:
+                                gain, source = b - p, node
+                        else:
+                            del best[q]
+                        t += 1
+                    if gain is not None and room >= -gain:
+                        q += 1
+                        reached.append((columns[q] * n_y + j, source))
+                        continue
+                    gain = None
+                    if t >= n:
+                        break
+                    q = active[t]
+                active = kept
+            for q, node in by_row.get(p, ()):
+                if q not in best:
+                    insort(active, q)
+                best[q] = (p, node)
+            if not active and p >= last_row:
+                break
+
+
+def _walk(frontier: list[int], east: list[int], north: list[int], n_y: int, reached: list[tuple[int, int]]) -> None:
+    """The steps along a grid line: from each frontier node as far as the distance keeps growing."""
+    size = len(east)
+    for move, grows in (
+        (n_y, lambda k: east[k] == 1),
+        (-n_y, lambda k: east[k] == -1),
+        (1, lambda k: north[k] == 1),
+        (-1, lambda k: north[k] == -1),
+    ):
+        seen: set[int] = set()
+        for start in frontier:
+            here = start
+            while True:
+                edge = here if move > 0 else here + move
+                if not 0 <= edge < size or (abs(move) == 1 and (edge // n_y) != (here // n_y)) or not grows(edge):
+                    break
+                here += move
+                if here in seen:
+                    break
+                seen.add(here)
+                reached.append((here, start))
 
 
 _NO_AXIS = 2
