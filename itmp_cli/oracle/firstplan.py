@@ -48,10 +48,15 @@ class _Trace:
         self.points.append(Waypoint(len(self.points), primitive, pose[0], pose[1], heading, carrying, objects, obj, target))
 
 
-def geometric_plan(mission: ast.Mission, world: World) -> tuple[list[Waypoint], float, list[Stage]] | None:
+def geometric_plan(
+    mission: ast.Mission, world: World, chain_of: ast.Formula | None = None
+) -> tuple[list[Waypoint], float, list[Stage]] | None:
     """A plan along the exact shortest legs of the mission's forced chain with the fewest steps, its
-    Manhattan length and the chain's stages, when the checker accepts it for the whole mission."""
-    stages = chain_stages(mission.formula, world, later_pickups=True)
+    Manhattan length and the chain's stages, when the checker accepts it for the whole mission.
+
+    ``chain_of`` names another formula whose chain to follow (an order chosen for unordered tasks,
+    oracle/tours.py); the plan is still judged against the mission itself."""
+    stages = chain_stages(mission.formula if chain_of is None else chain_of, world, later_pickups=True)
     if not stages:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]

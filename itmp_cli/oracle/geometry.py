@@ -214,6 +214,14 @@ def _before(a: tuple[float, int], b: tuple[float, int], tolerance: float) -> boo
     return a[0] < b[0] - tolerance or (a[0] <= b[0] + tolerance and a[1] < b[1])
 
 
+def distance_table(points: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]) -> dict[Pt, dict[Pt, float]]:
+    """The exact Manhattan distance between every two of ``points`` that are free and connected: one
+    grid for all of them and one search from each (for orders over a few task poses, oracle/tours.py)."""
+    nodes = list(dict.fromkeys(_as_point(p) for p in points if free(p, workspace, obstacles)))
+    grid = _HananGrid(nodes, workspace, obstacles)
+    return {p: {q: found[0] for q, found in grid.search({p: 0.0}, nodes).items()} for p in nodes}
+
+
 class Graph(Protocol):
     def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
         """Each reachable target's least ``cost of a source + distance from it``, with the node path

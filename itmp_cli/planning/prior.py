@@ -7,12 +7,13 @@ search's first horizon and the solver's start, and the bound as a cut and a proo
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..check.diagnose import infeasibility_reasons
 from ..errors import NoPlanError
 from ..oracle.bounds import chain_stages, stages_cost
 from ..oracle.firstplan import geometric_plan
+from ..oracle.tours import best_tour, ordered_chain, unordered_visits
 from ..plan import Objective, Waypoint
 from ..spec import ast
 from ..spec.format import format_formula
@@ -34,9 +35,18 @@ def no_plan(mission: ast.Mission, world: World, headline: str) -> NoPlanError:
 
 
 def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...], formulation: str) -> Prior:
-    """The first plan and the bound; raises NoPlanError when the forced task chain cannot be reached."""
+    """The first plan and the bound; raises NoPlanError when the forced task chain cannot be reached.
+
+    Two sources, both exact: the task chain the mission forces (oracle/bounds.py), and for tasks in
+    no fixed order the cheapest tour over them (oracle/tours.py); the larger bound is kept, and the
+    first plan of the one that gives it.
+    """
     started = time.perf_counter()
     geometry = formulation != "slides"  # the slides had no exact geometry
+    if geometry:
+        toured = _tour_prior(mission, world, kinds)
+        if toured is not None:
+            return replace(toured, build_ms=(time.perf_counter() - started) * 1000)
     found = geometric_plan(mission, world) if geometry and kinds != (Objective.FEASIBLE,) else None
     bound = None
     forced = chain_stages(mission.formula, world)
@@ -53,3 +63,25 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
         if geometry and kinds[0] == Objective.MANHATTAN:
             bound = cost
     return Prior(None if found is None else found[0], bound, (time.perf_counter() - started) * 1000)
+
+
+def _tour_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...]) -> Prior | None:
+    """Bound and first plan from the cheapest order of the mission's unordered tasks, when it has such
+    tasks and their tour is at least as strong as the forced chain; raises NoPlanError when no order
+    reaches them all."""
+    visits = unordered_visits(mission.formula, world)
+    if visits is None:
+        return None
+    relaxed = best_tour(visits, world, one_object=False)
+    if relaxed is None:
+        tasks = " & ".join(f"F {format_formula(v.task)}" for v in visits)
+        raise no_plan(mission, world, f"the tasks {tasks} cannot all be reached (exact shortest paths)")
+    forced = stages_cost(chain_stages(mission.formula, world), world)
+    if forced is not None and forced > relaxed.cost:
+        return None  # the chain the mission forces says more
+    first = None
+    if kinds != (Objective.FEASIBLE,):
+        order = best_tour(visits, world, one_object=True)
+        found = None if order is None else geometric_plan(mission, world, chain_of=ordered_chain(visits, order))
+        first = None if found is None else found[0]
+    return Prior(first, relaxed.cost if kinds[0] == Objective.MANHATTAN else None)

@@ -188,7 +188,9 @@ def test_z3_and_highs_agree_on_random_small_models(model: Model) -> None:
     smt = SmtBackend().solve(model, time_limit=None, optimise=True)
     assert smt.status is milp.status
     if smt.status is Status.OPTIMAL:
-        assert smt.objective == pytest.approx(milp.objective, abs=1e-6)
+        # Z3 is exact; HiGHS meets rows within its feasibility tolerance (1e-7, scaled), so an optimum
+        # of -23 may come back as -23.000001: compare relatively, as HiGHS does.
+        assert smt.objective == pytest.approx(milp.objective, rel=1e-6, abs=1e-6)
 
 
 # ---------------------------------------------------------------- the registry
