@@ -170,6 +170,8 @@ def plan(
                 raise InputError(f"{e}, got '{export_model}'") from None
         if plot is not None:
             check_plot_path(plot)
+        for target, option in ((output, "-o"), (export_model, "--export-model")):
+            _check_writable(target, option)  # before the solve, not after it
         mission, w = _load(spec, world, quiet)
         request = Request(
             objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
@@ -188,15 +190,24 @@ def plan(
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
-        if result.status == "feasible" and objective != "feasible" and limited and not quiet:
-            say(
-                f"warning: the time limit stopped {result.solver} before it proved this plan optimal; another "
-                "--solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)"
+        if quiet:
+            return
+        if result.status == "feasible" and objective != "feasible" and limited:
+            advice = (
+                "a longer --time-limit may prove it"
+                if result.solver == "cpsat"
+                else "another --solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)"
             )
-        elif planner.search_cut_short is not None and not quiet:
+            say(f"warning: the time limit stopped {result.solver} before it proved this plan optimal; {advice}")
+        elif planner.search_cut_short is not None:
             say(
                 f"warning: the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
                 "horizon may still hold a better plan (optimality: horizon means this horizon only)"
+            )
+        elif planner.search_ran_out:
+            say(
+                f"warning: the search stopped at --max-horizon {result.horizon} while plans still improved, so a larger "
+                "--max-horizon may hold a better plan (optimality: horizon means this horizon only)"
             )
 
 
@@ -249,6 +260,19 @@ def solvers() -> None:
         rows = [("name", "version"), *available_solvers()]
         width = max(len(name) for name, _ in rows)
         typer.echo("\n".join(f"{name:<{width}}  {version}" for name, version in rows))
+
+
+def _check_writable(path: Path | None, option: str) -> None:
+    """A file an option will write must be creatable: its folder exists and may be written to."""
+    if path is None:
+        return
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise InputError(f"{option} {path}: is a folder, not a file")
+    if not folder.is_dir():
+        raise InputError(f"{option} {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"{option} {path}: the folder {folder} is not writable")
 
 
 def _emit(text: str, output: Path | None) -> None:

@@ -34,10 +34,10 @@ MAX_EXPONENT = 6
 INT_LIMIT = 2**53
 """Bound on every scaled bound and on every row's largest activity ``Σ |a_i| max|X_i| + |rhs|``: far below
 CP-SAT's int64 overflow check, and every such integer is still exact as a float (objective, read back)."""
-REL_TOL = 1e-9
-"""How close (relatively) a float must be to a decimal to count as it: absorbs noise such as ``0.1 * 3``, and
-the trailing digits of the planner's tolerance rows (``score + 1e-6 |score|``). The answer is checked
-against the unrounded model when it is read back, so a rounding that mattered shows as an error."""
+REL_TOL = 1e-12
+"""How close a float must be to a decimal to count as it: absorbs the noise of float arithmetic (``0.1 * 3``
+is off by 4e-17), no more. A looser tolerance once took 1234.567891 for 1234.56789 (relative 8e-10) and
+put the model on a grid one digit too coarse."""
 SEED = 0
 WORKERS = 1
 """One worker and a fixed seed: the same model gives the same plan on every run (see CpSatBackend)."""
@@ -115,7 +115,7 @@ class Grid:
         movable = [v for v in model.variables if v.kind is VarKind.CONTINUOUS and v.lo < v.hi]
         if movable and not model.grid_exact:
             raise Decline(
-                "the model does not claim that an integer grid holds its optimum (grid_exact is false, as with "
+                "the model does not claim that an integer grid holds its optimum (a relation over several coordinates, or "
                 "Euclidean length cuts), and CP-SAT solves over integers only"
             )
         self.model = model
@@ -221,6 +221,8 @@ class Grid:
         coeffs = [n * 10 ** (r - k + (0 if v.kind is VarKind.CONTINUOUS else self.exponent)) for v, (n, k) in decimals]
         variables = [v for v, _ in decimals]
         self._check_size(variables, coeffs, 0, "the objective")
+        self.objective_multiplier = 10**r * self.scale
+        """The integer objective is this multiple of the model's (constant left out)."""
         return IntRow(variables, coeffs, None, None, None)
 
     def _check_size(self, variables: list[Var], coeffs: list[int], rhs: int, where: str) -> None:
@@ -264,6 +266,10 @@ class Lowering:
             cp.minimize(
                 cp_model.LinearExpr.weighted_sum([self.columns[v] for v in grid.objective.variables], grid.objective.coeffs)
             )
+            # CP-SAT reports, and an exported model states, the objective in the model's units.
+            multiplier = grid.objective_multiplier
+            cp.proto.objective.scaling_factor = 1.0 / multiplier
+            cp.proto.objective.offset = grid.model.objective.const * multiplier
         if grid.model.start is not None:
             self._hint(grid.model.start)
 

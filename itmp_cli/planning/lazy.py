@@ -6,10 +6,13 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from ..backends import AUTO, Backend, Result, Status, choose, get_backend
+from ..backends import AUTO, AUTO_CHOICES, Backend, Result, Status, choose, get_backend
 from ..errors import SolverError
 from ..model.core import Model
 from ..model.encoder import Encoding
+
+FALLBACK = AUTO_CHOICES[-1]
+"""What ``auto`` turns to when its choice fails on a model: HiGHS, which takes every model."""
 
 
 class Solving:
@@ -25,6 +28,8 @@ class Solving:
         self.solver = "none" if solver == AUTO else solver
         """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
         self._backend: Backend | None = None
+        self.failed: set[str] = set()
+        """Solvers that failed on a model of this run; ``auto`` does not choose them again."""
         self.progress = progress
         self.started = time.monotonic()
         self.deadline = None if time_limit is None else self.started + time_limit
@@ -44,6 +49,8 @@ class Solving:
     def backend_for(self, model: Model) -> Backend:
         if self.chosen_by == "auto":
             name, why = choose(model)
+            if name in self.failed:
+                name, why = FALLBACK, f"{name} failed on this mission"
             if name != self.solver:
                 self.progress(f"solver: {name} (auto: {why})")
                 self.solver, self._backend = name, get_backend(name)
@@ -52,6 +59,9 @@ class Solving:
     def elapsed(self) -> float:
         """Seconds since the run started (the geometry included)."""
         return time.monotonic() - self.started
+
+    def out_of_time(self) -> bool:
+        return self.deadline is not None and time.monotonic() >= self.deadline
 
     def remaining(self) -> float | None:
         if self.deadline is None:
@@ -71,6 +81,11 @@ class Solving:
             result = backend.solve(encoding.model, time_limit=self.remaining(), optimise=optimise)
             self.solve_ms += result.solve_ms
             solve_ms += result.solve_ms
+            if result.status is Status.ERROR and self.chosen_by == "auto" and backend.name != FALLBACK:
+                # The rule's choice could not answer: the general MILP solver takes this and later models.
+                self.progress(f"{backend.name} failed ({result.message or 'no details'}); trying {FALLBACK}")
+                self.failed.add(backend.name)
+                continue
             if result.status is Status.ERROR:
                 raise SolverError(f"{backend.name} failed: {result.message or 'no details'}")
             if result.status is Status.UNKNOWN and encoding.model.start is not None:

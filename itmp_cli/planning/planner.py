@@ -35,6 +35,8 @@ class Planner:
         """The attempt whose plan was printed."""
         self.search_cut_short: int | None = None
         """The horizon at which the time limit stopped the search for a better plan, if it did."""
+        self.search_ran_out = False
+        """The search reached --max-horizon while its plans still improved."""
 
     def prepare(self) -> HorizonSolver:
         """Exact geometry before any solve (may raise NoPlanError); done once, by the first call."""
@@ -79,7 +81,7 @@ class Planner:
         horizons = self.prepare()
         outcome = search(horizons, self.request.horizon, self.max_horizon)
         found = self.chosen = outcome.best
-        self.search_cut_short = outcome.cut_short
+        self.search_cut_short, self.search_ran_out = outcome.cut_short, outcome.ran_out
         plan = Plan(
             waypoints=found.encoding.trace(found.result.values),
             status=self._status(found.result).value,

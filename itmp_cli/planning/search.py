@@ -17,6 +17,8 @@ class Outcome:
     best: Attempt
     cut_short: int | None = None
     """The horizon at which the time limit stopped the search for a better plan, if it did."""
+    ran_out: bool = False
+    """The search reached the largest horizon allowed while its plans were still improving."""
 
 
 def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outcome:
@@ -34,7 +36,11 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
         lowest = len(first) - 1
+    ran_out = False
     for horizon in range(lowest, max_horizon + 1):
+        if best is not None and horizons.solving.out_of_time():
+            cut_short = horizon  # no time left to ask this horizon for a better plan
+            break
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
         status = current.result.status
         _report(horizons, current, best)
@@ -59,9 +65,11 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
                 f"the plan meets the lower bound {format_number(horizons.prior.bound)}: no horizon does better"
             )
             break
+    else:
+        ran_out = best is not None and best.encoding.K == max_horizon
     if best is None:
         _raise_for(horizons, Result(Status.INFEASIBLE), max_horizon, fixed=False)
-    return Outcome(best, cut_short)
+    return Outcome(best, cut_short, ran_out)
 
 
 def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> None:

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from ortools.sat import cp_model_pb2
 from ortools.sat.python import cp_model
 
-from itmp_cli.backends import Status, available_solvers, get_backend
+from itmp_cli.backends import Result, Status, available_solvers, get_backend
 from itmp_cli.backends.cpsat import CpSatBackend
 from itmp_cli.errors import InputError
 from itmp_cli.model.core import Implication, LinExpr, Literal, Model, eq, ge, le
@@ -266,7 +266,7 @@ def test_a_model_without_the_grid_claim_is_declined() -> None:
     m.add(ge(x, 1))
     m.minimise(x + 0.0)
     reason = CPSAT.decline_reason(m)
-    assert reason is not None and "grid_exact" in reason
+    assert reason is not None and "does not claim that an integer grid holds its optimum" in reason
     result = CPSAT.solve(m, time_limit=None, optimise=True)
     assert result.status is Status.ERROR and reason in result.message and not result.values
 
@@ -340,7 +340,7 @@ def test_export_needs_pb_or_pbtxt(tmp_path: Path, name: str) -> None:
 def test_export_of_a_declined_model_says_why(tmp_path: Path) -> None:
     m = Model()
     m.minimise(m.var("x", 0, 1) + 0.0)
-    with pytest.raises(InputError, match="grid_exact"):
+    with pytest.raises(InputError, match="does not claim that an integer grid"):
         CPSAT.export(m, str(tmp_path / "m.pb"))
 
 
@@ -367,3 +367,34 @@ def test_registry_knows_cpsat_without_importing_ortools_early() -> None:
     )
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, timeout=60).stdout
     assert out.strip() == "False"
+
+
+def test_six_decimals_of_a_large_coordinate_set_the_grid(tmp_path) -> None:
+    # Regression: a relative tolerance of 1e-9 took 1234.567891 for 1234.56789 and put the model on a
+    # grid of 1/10^5, where CP-SAT's answer missed the drop-off point by 1e-6.
+    from itmp_cli.backends.cpsat import Grid
+
+    world = World.model_validate(
+        {
+            "workspace": {"x": [0, 2000], "y": [0, 2000]},
+            "robot": {"start": [10, 10], "size": 1.2},
+            "locations": {"p": [1234.567891, 500]},
+        }
+    )
+    encoding = Encoding(parse_formula("F GoTo(p)"), world, 1, [])
+    encoding.model.minimise(encoding.motion)
+    assert Grid(encoding.model).scale == 10**6
+    result = CpSatBackend().solve(encoding.model, time_limit=10, optimise=True)
+    assert result.status is Status.OPTIMAL and result.objective == pytest.approx(1224.567891 + 490)
+
+
+def test_auto_turns_to_highs_when_cpsat_fails(seed_world, monkeypatch) -> None:
+    from itmp_cli.planning.planner import Planner
+    from itmp_cli.planning.request import Request
+
+    lines: list[str] = []
+    monkeypatch.setattr(CpSatBackend, "solve", lambda self, model, **_: Result(Status.ERROR, message="a test failure"))
+    planner = Planner(ast.Mission(parse_formula("F GoTo(dock)")), seed_world, Request(always_solve=True), lines.append)
+    plan = planner.plan()
+    assert plan.status == "optimal" and plan.solver == "highs" and plan.objective_value == pytest.approx(20500.0)
+    assert any("cpsat failed (a test failure); trying highs" in line for line in lines)

@@ -338,3 +338,19 @@ def test_unknown_format_and_missing_file_messages(tmp_path: Path) -> None:
     done = run_itmp("plan", missing, SEED_WORLD)
     assert done.returncode == 2 and done.stdout == ""
     assert f"error: {missing}: cannot read the spec: No such file or directory" in done.stderr  # no made-up line:column
+
+
+def test_a_search_that_reaches_max_horizon_while_improving_says_so(tmp_path: Path) -> None:
+    # No task chain, so the search starts at K = 1: no plan there (the wall), a plan at K = 2, and
+    # --max-horizon 2 stops the search before K = 3 could be asked for a better one.
+    spec = tmp_path / "m.ltl"
+    spec.write_text("F (x >= 3000 & y >= 3000)\n")
+    done = run_itmp("plan", spec, SEED_WORLD, "--formulation", "eager", "--max-horizon", "2", "-f", "json")
+    assert done.returncode == 0, done.stderr
+    assert "warning: the search stopped at --max-horizon 2 while plans still improved" in done.stderr
+
+
+def test_an_output_that_cannot_be_written_fails_before_planning(tmp_path: Path) -> None:
+    for option in ("-o", "--export-model"):
+        done = run_itmp("plan", SEED_SPEC, SEED_WORLD, option, tmp_path / "missing" / "out.lp")
+        assert done.returncode == 2 and "does not exist" in done.stderr and "Waypoints" not in done.stdout

@@ -31,4 +31,4 @@ def test_a_euclidean_objective_withdraws_the_claim(seed_world) -> None:
     encoding.model.minimise(encoding.euclidean_lengths(8))
     assert not encoding.model.grid_exact
     name, why = choose(encoding.model)
-    assert name == "highs" and "grid_exact" in why
+    assert name == "highs" and "Euclidean length cuts" in why
