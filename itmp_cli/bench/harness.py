@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
+import gc
 import importlib.util
 import io
 import json
@@ -219,6 +220,7 @@ def run_one(
         # Load the solver's library (for auto, each it may choose): paid once per process, not per plan.
         for name in AUTO_CHOICES if solver == AUTO else (solver,):
             get_backend(name)
+    gc.freeze()  # what the imports left is permanent: the collector need not scan it during the run
     started = time.perf_counter()
     row["import_ms"] = round((started - loading) * 1000, 1)
     try:
