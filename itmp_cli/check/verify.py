@@ -435,7 +435,10 @@ class _Evaluator:
     def _value(self, term: ast.LinTerm, k: int) -> float:
         total = term.const
         for shifted, coef in term.coefs:
-            s = self.states[min(max(k + shifted.shift, 0), self.last)]
+            instant = k
+            for run in shifted.shifts:  # next/prev from the outermost in; past the ends the trace stutters
+                instant = min(max(instant + run, 0), self.last)
+            s = self.states[instant]
             var = shifted.var
             if var.obj is None:
                 total += coef * {"x": s.x, "y": s.y, "theta": s.theta}[var.name]

@@ -181,7 +181,10 @@ class FormulaEncoder:
         """A literal implying ``term op 0`` at ``k``, with the encoder's safety margin."""
         expr = LinExpr.of(term.const)
         for shifted, coef in term.coefs:
-            expr = expr + self._read(shifted.var, min(max(k + shifted.shift, 0), self.state.K)) * coef
+            at = k
+            for run in shifted.shifts:  # outermost first, each clamped to the trace (its stutter)
+                at = min(max(at + run, 0), self.state.K)
+            expr = expr + self._read(shifted.var, at) * coef
         if not expr.terms:
             return _decide(expr.const, op)
         if not _difference(expr):

@@ -6,7 +6,7 @@ encoder and the checker both read it. Meanings are in docs/semantics.md.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 # --------------------------------------------------------------------------- terms
@@ -25,17 +25,35 @@ class StateVar:
         return f"obj[{self.obj}].{self.name[-1]}"
 
 
+def shift_runs(steps: Iterable[int]) -> tuple[int, ...]:
+    """Shifts, outermost first, with neighbours of one sign merged: ``next(next(t))`` reads ``k+2``
+    (clamped once at the end), but ``prev(next(t))`` is not ``t``: at instant 0, ``prev`` stutters at
+    0 and ``next`` then reads 1. Runs of opposite signs are therefore kept apart, in order."""
+    runs: list[int] = []
+    for step in steps:
+        if step == 0:
+            continue
+        if runs and (runs[-1] > 0) == (step > 0):
+            runs[-1] += step
+        else:
+            runs.append(step)
+    return tuple(runs)
+
+
 @dataclass(frozen=True, order=True)
 class Shifted:
-    """A state variable read ``shift`` instants away (``next`` is +1, ``prev`` is -1)."""
+    """A state variable read through ``next`` (+1) and ``prev`` (-1): ``shifts`` are the runs of one
+    sign from the outermost inwards, each applied to the instant with the trace's stutter at the ends
+    (docs/semantics.md, "Terms")."""
 
     var: StateVar
-    shift: int = 0
+    shifts: tuple[int, ...] = ()
 
     def __str__(self) -> str:
         text = str(self.var)
-        for _ in range(abs(self.shift)):
-            text = f"{'next' if self.shift > 0 else 'prev'}({text})"
+        for run in reversed(self.shifts):
+            for _ in range(abs(run)):
+                text = f"{'next' if run > 0 else 'prev'}({text})"
         return text
 
 
@@ -75,7 +93,7 @@ class LinTerm:
         return self + other.scale(-1.0)
 
     def shifted(self, by: int) -> LinTerm:
-        return LinTerm.of({Shifted(v.var, v.shift + by): c for v, c in self.coefs}, self.const)
+        return LinTerm.of({Shifted(v.var, shift_runs((by, *v.shifts))): c for v, c in self.coefs}, self.const)
 
 
 # --------------------------------------------------------------------------- formulas

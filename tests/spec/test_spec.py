@@ -65,7 +65,7 @@ def test_atoms_and_terms() -> None:
     ]
     rel = parse_formula("2 * (next(x) - x) + obj[3].y / 4 <= -theta + 1.5")
     assert isinstance(rel, ast.Relation) and rel.op == "<="
-    x, nx = ast.Shifted(ast.StateVar("x")), ast.Shifted(ast.StateVar("x"), 1)
+    x, nx = ast.Shifted(ast.StateVar("x")), ast.Shifted(ast.StateVar("x"), (1,))
     oy, th = ast.Shifted(ast.StateVar("obj.y", 3)), ast.Shifted(ast.StateVar("theta"))
     assert dict(rel.lhs.coefs) == {x: -2.0, nx: 2.0, oy: 0.25}
     assert dict(rel.rhs.coefs) == {th: -1.0} and rel.rhs.const == 1.5
@@ -135,7 +135,11 @@ _vars = st.builds(ast.StateVar, st.sampled_from(["x", "y", "theta"])) | st.build
 )
 _terms = st.builds(
     ast.LinTerm.of,
-    st.dictionaries(st.builds(ast.Shifted, _vars, st.integers(-2, 2)), _numbers.filter(bool), max_size=3),
+    st.dictionaries(
+        st.builds(ast.Shifted, _vars, st.lists(st.sampled_from([1, -1]), max_size=3).map(ast.shift_runs)),
+        _numbers.filter(bool),
+        max_size=3,
+    ),
     _numbers,
 )
 _bounds = st.none() | st.tuples(st.integers(0, 5), st.integers(0, 5)).map(lambda t: ast.Bound(min(t), max(t)))
