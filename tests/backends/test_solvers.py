@@ -21,7 +21,7 @@ from itmp_cli.model.encoder import Encoding
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, parse_formula
 
-SOLVER_NAMES = ["cbc", "highs", "z3"]
+SOLVER_NAMES = ["cbc", "highs", "z3", "cpsat"]
 
 
 def plan_for(text: str, world, **request) -> dict:
@@ -350,6 +350,6 @@ def test_obstacle_names_that_pulp_would_merge_stay_apart() -> None:
             "locations": {"goal": [18, 2]},
         }
     )
-    answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "highs", "z3")}
+    answers = {_outcome("F GoTo(goal)", world, s, formulation="eager") for s in ("cbc", "highs", "z3", "cpsat")}
     # over the first wall (y up to 15.5), down under the second (to 4.5), then to the goal: 18 + 15.5 + 11 + 2.5
     assert answers == {("optimal", 47.0)}, answers

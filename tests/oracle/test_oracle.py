@@ -55,7 +55,7 @@ def _optimum(world: World, spec: str, horizon: int, solver: str) -> dict:
     return plan.to_json(timing=False)
 
 
-@pytest.mark.parametrize("solver, examples", [("highs", 40), ("cbc", 10)])
+@pytest.mark.parametrize("solver, examples", [("highs", 40), ("cpsat", 40), ("cbc", 10)])
 def test_goto_optimum_equals_the_oracle(solver: str, examples: int) -> None:
     @settings(max_examples=examples, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
     @given(worlds())
