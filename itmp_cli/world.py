@@ -199,17 +199,63 @@ def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
 # --------------------------------------------------------------------------- loading
 
 
+MAX_DEPTH = 64
+"""Deepest nesting of YAML collections a world file may have (a real one needs four or five)."""
+MAX_INT_DIGITS = 18
+"""Longest integer literal a world file may hold."""
+
+
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """Safe loader that rejects duplicate mapping keys instead of keeping the last one."""
+    """Safe loader that rejects duplicate mapping keys instead of keeping the last one, keys that are
+    collections, and integers too long to be numbers of a world."""
 
     def construct_mapping(self, node, deep=False):
         seen: set[Any] = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
-            if key in seen:
+            try:
+                duplicate = key in seen
+            except TypeError:  # a list or a mapping as a key
+                raise yaml.constructor.ConstructorError(
+                    None, None, "a key must be a name or a number, not a list or a mapping", key_node.start_mark
+                ) from None
+            if duplicate:
                 raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep=deep)
+        except (ValueError, OverflowError) as e:  # e.g. a timestamp with month 13: the value's fault, at its line
+            raise yaml.constructor.ConstructorError(None, None, f"cannot read this value: {e}", node.start_mark) from None
+
+    def construct_yaml_int(self, node):
+        digits = sum(c.isdigit() for c in str(node.value))
+        if digits > MAX_INT_DIGITS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the integer has {digits} digits; at most {MAX_INT_DIGITS} are allowed", node.start_mark
+            )
+        return super().construct_yaml_int(node)
+
+
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _UniqueKeyLoader.construct_yaml_int)
+
+
+def _check_depth(text: str) -> None:
+    """Refuse nesting deeper than MAX_DEPTH before composing, which recurses once per level.
+
+    PyYAML's event parser keeps its own stack, so counting events is safe at any depth."""
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"collections are nested more than {MAX_DEPTH} levels deep", event.start_mark
+                )
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
 
 
 _KNOWN_KEYS = sorted({name for model in (World, Robot, WorldObject, Obstacle, Rect) for name in model.model_fields})
@@ -255,8 +301,13 @@ def parse_world(text: str, path: str = "<world>") -> World:
         return SourceLocation(path, line, mark.column + 1, lines[mark.line] if mark.line < len(lines) else "")
 
     try:
-        root = yaml.compose(text, Loader=_UniqueKeyLoader)
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
+        _check_depth(text)
+        loader = _UniqueKeyLoader(text)
+        try:
+            root = loader.get_single_node()  # composed once: the nodes give lines, the data is built from them
+            data = None if root is None else loader.construct_document(root)
+        finally:
+            loader.dispose()
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         raise WorldError(f"invalid YAML: {e.problem or e}", where(mark) if mark else None) from None

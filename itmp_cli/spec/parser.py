@@ -14,6 +14,8 @@ from ..io_util import read_text
 from . import ast
 
 GRAMMAR_FILE = "itmp.lark"
+MAX_INT_DIGITS = 18
+"""Object ids and step bounds longer than this are refused (Python refuses over 4300 digits anyway)."""
 
 
 def grammar_text() -> str:
@@ -151,10 +153,16 @@ class _ToAst(Transformer):
         return ast.Bound(lo, hi)
 
     def signed_int(self, token):
-        return int(token)
+        return self._integer(token)
 
     def neg_int(self, token):
-        return -int(token)
+        return -self._integer(token)
+
+    def _integer(self, token) -> int:
+        """An integer literal (object id, step bound) of at most MAX_INT_DIGITS digits."""
+        if len(token) > MAX_INT_DIGITS:
+            raise self._error(f"the integer has {len(token)} digits; at most {MAX_INT_DIGITS} are allowed", token)
+        return int(token)
 
     def signed_number(self, token):
         return self._finite(float(token), token)
@@ -175,10 +183,10 @@ class _ToAst(Transformer):
 
     # ---- atoms
     def pickup(self, obj):
-        return ast.PickUp(int(obj))
+        return ast.PickUp(self._integer(obj))
 
     def dropoff(self, obj, target=None):
-        return ast.DropOff(int(obj), target)
+        return ast.DropOff(self._integer(obj), target)
 
     def goto(self, target):
         return ast.GoTo(target)
@@ -187,7 +195,7 @@ class _ToAst(Transformer):
         return ast.GoHome()
 
     def carrying(self, obj):
-        return ast.Carrying(int(obj))
+        return ast.Carrying(self._integer(obj))
 
     def at(self, target):
         return ast.At(target)
@@ -206,7 +214,10 @@ class _ToAst(Transformer):
     def NAME(self, token):
         return str(token)
 
-    def relation(self, lhs, op, rhs):
+    @v_args(meta=True)
+    def relation(self, meta, children):
+        lhs, op, rhs = children
+        self._representable(lhs - rhs, "difference of the two sides", meta)  # what the encoder and checker compute
         return ast.Relation(lhs, str(op), rhs)
 
     # ---- linear terms
@@ -216,21 +227,28 @@ class _ToAst(Transformer):
     def neg(self, term):
         return term.scale(-1.0)
 
-    def add(self, a, b):
-        return a + b
+    @v_args(meta=True)
+    def add(self, meta, children):
+        a, b = children
+        return self._representable(a + b, "sum", meta)
 
-    def sub(self, a, b):
-        return a - b
+    @v_args(meta=True)
+    def sub(self, meta, children):
+        a, b = children
+        return self._representable(a - b, "difference", meta)
+
+    def _representable(self, term: ast.LinTerm, what: str, meta) -> ast.LinTerm:
+        """Every coefficient and the constant finite: an overflow is the user's number, not ours."""
+        if not all(math.isfinite(c) for _, c in term.coefs) or not math.isfinite(term.const):
+            raise self._error(f"the {what} is too large to be represented", meta)
+        return term
 
     @v_args(meta=True)
     def mul(self, meta, children):
         a, b = children
         if not a.is_constant and not b.is_constant:
             raise self._error("a product of two variables is not linear; one factor must be a number", meta)
-        product = b.scale(a.const) if a.is_constant else a.scale(b.const)
-        if not all(math.isfinite(c) for _, c in product.coefs) or not math.isfinite(product.const):
-            raise self._error("the product is too large to be represented", meta)
-        return product
+        return self._representable(b.scale(a.const) if a.is_constant else a.scale(b.const), "product", meta)
 
     @v_args(meta=True)
     def div(self, meta, children):
@@ -239,7 +257,7 @@ class _ToAst(Transformer):
             raise self._error("division by a variable is not linear; divide by a number", meta)
         if b.const == 0:
             raise self._error("division by zero", meta)
-        return a.scale(1.0 / b.const)
+        return self._representable(a.scale(1.0 / b.const), "quotient", meta)
 
     def _var(self, name: str, obj: int | None = None):
         return ast.LinTerm.of({ast.Shifted(ast.StateVar(name, obj)): 1.0})
@@ -254,7 +272,7 @@ class _ToAst(Transformer):
         return self._var("theta")
 
     def var_obj(self, obj, axis):
-        return self._var(f"obj.{axis}", int(obj))
+        return self._var(f"obj.{axis}", self._integer(obj))
 
     def shift_next(self, term):
         return term.shifted(+1)

@@ -195,3 +195,20 @@ def test_format_then_parse_is_the_identity(f: ast.Formula) -> None:
 def test_numbers_too_large_to_represent_are_errors(text: str) -> None:
     with pytest.raises(SpecError, match="too large"):
         parse_formula(text)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("F PickUp[" + "9" * 5000 + "]", "the integer has 5000 digits; at most 18 are allowed"),
+        ("F carrying[" + "1" * 19 + "]", "the integer has 19 digits"),
+        ("F GoHome & G x / 1e-320 <= 1", "the quotient is too large to be represented"),
+        ("G 1e308 * x + 1e308 * x <= 1", "the sum is too large to be represented"),
+        ("G x - 1e308 * y - 1e308 * y <= 1", "the difference is too large to be represented"),
+        ("G 1e308 * x <= -1e308 * x", "the difference of the two sides is too large to be represented"),
+    ],
+)
+def test_numbers_out_of_range_are_input_errors(text: str, message: str) -> None:
+    # Regression (issue 14): these once ended as "internal error", or printed back as "inf * x + nan".
+    with pytest.raises(SpecError, match=message):
+        parse_formula(text)

@@ -95,3 +95,20 @@ def test_a_misspelt_required_key_is_reported_as_the_unknown_key() -> None:
     with pytest.raises(WorldError) as info:
         parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {strat: [1, 1], size: 1}\n", "w.yaml")
     assert str(info.value).startswith("w.yaml:2:9: robot: unknown key 'strat' (did you mean 'start'?)")
+
+
+@pytest.mark.parametrize(
+    "extra, message, line",
+    [
+        ("locations: {? [1, 2] : [0, 0]}", "a key must be a name or a number, not a list or a mapping", 3),
+        ("size_of: " + "[" * 600 + "]" * 600, "nested more than 64 levels deep", 3),
+        ("locations: {p: [" + "9" * 5000 + ", 0]}", "the integer has 5000 digits", 3),
+        ("locations: {p: 2001-13-45}", "cannot read this value: month must be in 1..12", 3),
+    ],
+)
+def test_yaml_that_once_broke_the_loader_is_a_world_error(extra: str, message: str, line: int) -> None:
+    # Regression (issue 14): unhashable keys, deep nesting and huge integers ended as "internal error".
+    text = "workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1}\n" + extra + "\n"
+    with pytest.raises(WorldError, match=message) as info:
+        parse_world(text, "w.yaml")
+    assert info.value.location.line == line
