@@ -3,6 +3,7 @@ sees the old file or the whole new one, never a part)."""
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from collections.abc import Callable
@@ -16,8 +17,19 @@ def write_atomic(path: str | Path, text: str) -> None:
 
 
 def write_atomic_with(path: str | Path, writer: Callable[[str], None]) -> None:
-    """Let ``writer`` fill a temporary file beside ``path`` (same suffix), then rename it into place."""
-    target = Path(path)
+    """Let ``writer`` fill a temporary file beside ``path`` (same suffix), then rename it into place.
+
+    A symbolic link is followed: the file it names is replaced, the link stays. A target that exists
+    and is not a regular file (a pipe, ``/dev/stdout``, a device) is written to directly, since a rename
+    would replace it with a file. A folder is refused.
+    """
+    given = Path(path)
+    if given.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", str(path))
+    if given.exists() and not given.is_file():  # both follow links: /dev/stdout is a link to a pipe
+        writer(str(given))
+        return
+    target = Path(os.path.realpath(given)) if given.is_symlink() else given
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent or ".")
     os.close(fd)
     umask = os.umask(0)
