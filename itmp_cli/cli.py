@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from . import __version__
-from .errors import InputError, ItmpError, VerificationError
+from .errors import InputError, ItmpError, Terminated, VerificationError
 from .io_util import write_atomic, write_atomic_with
 from .render import FORMATS, render
 
@@ -99,6 +99,9 @@ def _reported() -> Iterator[None]:
     except KeyboardInterrupt:
         say("interrupted")
         raise typer.Exit(130) from None
+    except Terminated:
+        say("terminated")
+        raise typer.Exit(Terminated.exit_code) from None
     except (typer.Exit, typer.Abort):
         raise
     except Exception as e:  # a bug of ours: say so plainly

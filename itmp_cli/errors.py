@@ -80,3 +80,10 @@ class VerificationError(ItmpError):
     def __init__(self, message: str, violations: list[str]):
         self.violations = violations
         super().__init__(message + "".join(f"\n  - {v}" for v in violations))
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived while a solver ran as a child process: raised so that the child is ended and its
+    files removed on the way out (exit 143, as a shell reports a process ended by SIGTERM)."""
+
+    exit_code = 143

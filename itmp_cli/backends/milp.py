@@ -5,7 +5,12 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import shutil
+import signal
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 import warnings
 from collections.abc import Iterator
@@ -13,6 +18,7 @@ from pathlib import Path
 
 import pulp
 
+from ..errors import Terminated
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
 from .base import Result, Status, elapsed_ms
 
@@ -29,6 +35,50 @@ def _stdout_silenced() -> Iterator[None]:
         finally:
             os.dup2(saved, 1)
             os.close(saved)
+
+
+@contextlib.contextmanager
+def _children_reaped(solver) -> Iterator[None]:
+    """Whatever way the solve ends (an answer, Ctrl-C, SIGTERM, an error), no solver process and no
+    file of PuLP's is left behind.
+
+    PuLP runs command-line solvers (CBC) as child processes that write their model and answer files
+    to the temp folder; killed mid-solve, itmp used to leave both. Here the files go to a private
+    folder removed on the way out, every child PuLP starts is recorded and ended if still running,
+    and SIGTERM, whose default would end itmp at once, raises ``Terminated`` for the duration so the
+    cleanup runs. Only around a child's wait: an in-process solver (HiGHS) keeps the default, as a
+    Python handler would run only when its native call returns.
+    """
+    if not isinstance(solver, pulp.LpSolver_CMD):  # in-process (HiGHS): nothing to reap
+        yield
+        return
+    folder = tempfile.mkdtemp(prefix="itmp-solver-")
+    solver.tmpDir = folder
+    started: list[subprocess.Popen] = []
+    plain_popen = subprocess.Popen
+
+    class Recorded(plain_popen):  # type: ignore[misc, valid-type]
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    def terminate(signum, frame):
+        raise Terminated()
+
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, terminate) if in_main else None
+    subprocess.Popen = Recorded  # type: ignore[misc]
+    try:
+        yield
+    finally:
+        subprocess.Popen = plain_popen  # type: ignore[misc]
+        for child in started:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 _SENSE = {Sense.LE: pulp.LpConstraintLE, Sense.GE: pulp.LpConstraintGE, Sense.EQ: pulp.LpConstraintEQ}
@@ -118,7 +168,7 @@ class MilpBackend:
             return pulp.getSolver(self.name, msg=False, timeLimit=seconds, mip=mip)
 
     def _run(self, prob: pulp.LpProblem, solver) -> None:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _children_reaped(solver):
             warnings.simplefilter("ignore")
             with _stdout_silenced():
                 prob.solve(solver)
