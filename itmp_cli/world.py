@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import SourceLocation, WorldError
 from .io_util import read_text
@@ -38,8 +38,16 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-Coordinate = Annotated[float, Field(allow_inf_nan=False)]
-Point2 = tuple[Coordinate, Coordinate]
+def _ordered(value: Any) -> Any:
+    """A point is a list ``[x, y]``: a YAML set has no order, so it cannot say which number is x."""
+    if isinstance(value, (set, frozenset)):
+        raise ValueError("a point is a list [x, y]; a set has no order")
+    return value
+
+
+Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+"""A number: strict, so that ``true`` or ``'600'`` is refused instead of read as 1 or 600."""
+Point2 = Annotated[tuple[Coordinate, Coordinate], BeforeValidator(_ordered)]
 
 
 class Interval(_Strict):
@@ -88,7 +96,7 @@ class Robot(_Strict):
     start: Point2
     heading: Coordinate = 0.0
     home: Point2 | None = None
-    size: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
 
     @property
     def clearance(self) -> float:
@@ -101,7 +109,7 @@ class Robot(_Strict):
 
 
 class WorldObject(_Strict):
-    id: Annotated[int, Field(ge=0)]
+    id: Annotated[int, Field(strict=True, ge=0)]
     position: Point2
     approach: tuple[Coordinate, ...] = DEFAULT_APPROACH
 

@@ -115,8 +115,10 @@ def _read_waypoint(raw: Any, k: int) -> _State:
     if (obj is None) == (primitive in HANDLING):
         raise PlanFormatError(k, f"waypoint {k}: {primitive} {'needs' if obj is None else 'takes no'} object id")
     objects = raw["objects"]
-    if not isinstance(objects, dict) or not all(isinstance(i, str) and i.isascii() and i.isdigit() for i in objects):
-        raise PlanFormatError(k, f"waypoint {k}: objects must map object ids to [x, y]")
+    if not isinstance(objects, dict) or not all(
+        isinstance(i, str) and i.isascii() and i.isdigit() and len(i) <= 18 and str(int(i)) == i for i in objects
+    ):
+        raise PlanFormatError(k, f"waypoint {k}: objects must map object ids (digits, no leading zero) to [x, y]")
     return _State(
         k=k,
         primitive=primitive,

@@ -532,3 +532,10 @@ def test_pickup_of_an_object_the_world_lacks(seed_plan: dict[str, Any]) -> None:
     seed_plan["waypoints"][2]["object"] = 7
     primitive = only(seed_violations(seed_plan), "primitive")
     assert any("step 1 -> 2 (PickUp[7]) handles object 7, which the world does not have" in v.message for v in primitive)
+
+
+def test_object_keys_with_a_leading_zero_are_refused(seed_plan: dict[str, Any]) -> None:
+    # Regression (issue 14, item 6): "1" and "01" both meant object 1, and one overwrote the other.
+    seed_plan["waypoints"][0]["objects"]["01"] = [0.0, 0.0]
+    problems = verify_plan(SEED_MISSION, SEED_WORLD, seed_plan)
+    assert problems and "no leading zero" in str(problems[0])

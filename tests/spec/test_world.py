@@ -112,3 +112,25 @@ def test_yaml_that_once_broke_the_loader_is_a_world_error(extra: str, message: s
     with pytest.raises(WorldError, match=message) as info:
         parse_world(text, "w.yaml")
     assert info.value.location.line == line
+
+
+@pytest.mark.parametrize(
+    "robot, message",
+    [
+        ("{start: [1, 1], size: true}", "robot.size: Input should be a valid number"),
+        ("{start: [1, 1], size: '600'}", "robot.size: Input should be a valid number"),
+        ("{start: [false, true], size: 1}", "robot.start[0]: Input should be a valid number"),
+        ("{start: !!set {1, 2}, size: 1}", "a point is a list [x, y]; a set has no order"),
+    ],
+)
+def test_numbers_are_numbers(robot: str, message: str) -> None:
+    # Regression (issue 14, item 6): booleans and strings were read as numbers, a set as a point.
+    with pytest.raises(WorldError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        parse_world(f"workspace: {{x: [0, 10], y: [0, 10]}}\nrobot: {robot}\n")
+
+
+def test_an_object_id_is_an_integer_not_a_boolean() -> None:
+    with pytest.raises(WorldError, match="objects\\[0\\].id: Input should be a valid integer"):
+        parse_world(
+            "workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1}\nobjects: [{id: true, position: [3, 3]}]\n"
+        )
