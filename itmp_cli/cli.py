@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import sys
 from collections.abc import Iterator
@@ -60,6 +61,15 @@ def _format_name(name: str) -> str:
     if name not in FORMATS:
         raise typer.BadParameter(f"'{name}' is not one of {', '.join(FORMATS)}")
     return name
+
+
+def _seconds(value: float | None) -> float | None:
+    """``--time-limit``: a finite number of seconds (``nan`` and ``inf`` slip past a range check)."""
+    if value is not None and not math.isfinite(value):
+        raise typer.BadParameter(f"'{value}' is not a finite number of seconds")
+    if value is not None and value < 0.01:
+        raise typer.BadParameter(f"{value:g} s is too short: give at least 0.01")
+    return value
 
 
 def _solver_name(name: str) -> str:
@@ -134,7 +144,7 @@ def plan(
         help="Solver: auto (no solver when exact geometry settles the mission, else CP-SAT for exact integer models "
         "and HiGHS for the rest), cpsat, highs, z3, cbc, or another one 'itmp solvers' lists.",
     ),
-    time_limit: float | None = typer.Option(None, min=0.01, help="Seconds for the whole search."),
+    time_limit: float | None = typer.Option(None, callback=_seconds, help="Seconds for the whole search (at least 0.01)."),
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
@@ -300,7 +310,9 @@ def bench(
     formulation: list[str] | None = typer.Option(
         None, "--formulation", help="Formulation of docs/encoding.md, e.g. tight or slides (repeatable; default tight)."
     ),
-    time_limit: float | None = typer.Option(None, min=0.01, help="Seconds per run (default: the preset's)."),
+    time_limit: float | None = typer.Option(
+        None, callback=_seconds, help="Seconds per run, at least 0.01 (default: the preset's)."
+    ),
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver in every run, even where the exact-geometry plan meets the bound."
     ),

@@ -218,16 +218,18 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     collections, and integers too long to be numbers of a world."""
 
     def construct_mapping(self, node, deep=False):
+        if not isinstance(node, yaml.MappingNode):  # e.g. ``!!set 4000``: PyYAML's own message, with the line
+            return super().construct_mapping(node, deep=deep)
         seen: set[Any] = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
             try:
-                duplicate = key in seen
-            except TypeError:  # a list or a mapping as a key
+                hash(key)  # not ``key in seen``: a set passes that test (as a frozenset) and fails ``add``
+            except TypeError:  # a list, a set or a mapping as a key
                 raise yaml.constructor.ConstructorError(
-                    None, None, "a key must be a name or a number, not a list or a mapping", key_node.start_mark
+                    None, None, "a key must be a name or a number, not a list, a set or a mapping", key_node.start_mark
                 ) from None
-            if duplicate:
+            if key in seen:
                 raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)

@@ -14,8 +14,9 @@ _IFF, _IMPLIES, _OR, _AND, _TEMPORAL, _UNARY, _ATOM = range(7)
 
 
 def format_number(value: float) -> str:
-    """Shortest exact spelling: integers without a decimal point."""
-    if float(value).is_integer():
+    """Shortest exact spelling: integers without a decimal point, up to 10^16; beyond, Python's
+    exponent form (``1e+308``, not 309 digits)."""
+    if float(value).is_integer() and abs(value) < 1e16:
         return str(int(value))
     return repr(float(value))
 

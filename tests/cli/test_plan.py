@@ -354,3 +354,18 @@ def test_an_output_that_cannot_be_written_fails_before_planning(tmp_path: Path) 
     for option in ("-o", "--export-model"):
         done = run_itmp("plan", SEED_SPEC, SEED_WORLD, option, tmp_path / "missing" / "out.lp")
         assert done.returncode == 2 and "does not exist" in done.stderr and "Waypoints" not in done.stdout
+
+
+@pytest.mark.parametrize("value, message", [("nan", "not a finite number"), ("inf", "not a finite number"), ("0", "too short")])
+def test_time_limits_that_are_no_time(value: str, message: str) -> None:
+    # Regression (issue 14, item 8): nan was refused as "should be >= 0.01".
+    done = run_itmp("plan", SEED_SPEC, SEED_WORLD, "--time-limit", value)
+    assert done.returncode == 2 and message in done.stderr
+
+
+def test_a_huge_number_is_quoted_in_exponent_form(tmp_path: Path) -> None:
+    # Regression (issue 14, item 8): an error about GoTo(1e308, 1e308) printed two 309-digit numbers.
+    spec = tmp_path / "m.ltl"
+    spec.write_text("F GoTo(1e308, 1e308)\n")
+    done = run_itmp("plan", spec, SEED_WORLD)
+    assert done.returncode == 1 and "(1e+308, 1e+308)" in done.stderr and "0" * 30 not in done.stderr

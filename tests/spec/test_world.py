@@ -100,10 +100,12 @@ def test_a_misspelt_required_key_is_reported_as_the_unknown_key() -> None:
 @pytest.mark.parametrize(
     "extra, message, line",
     [
-        ("locations: {? [1, 2] : [0, 0]}", "a key must be a name or a number, not a list or a mapping", 3),
+        ("locations: {? [1, 2] : [0, 0]}", "a key must be a name or a number, not a list, a set or a mapping", 3),
         ("size_of: " + "[" * 600 + "]" * 600, "nested more than 64 levels deep", 3),
         ("locations: {p: [" + "9" * 5000 + ", 0]}", "the integer has 5000 digits", 3),
         ("locations: {p: 2001-13-45}", "cannot read this value: month must be in 1..12", 3),
+        ("locations: {p: [0, !!set 4000]}", "expected a mapping node, but found scalar", 3),  # found by the fuzz test
+        ("!!set   size: 600", "a key must be a name or a number, not a list, a set or a mapping", 3),  # likewise
     ],
 )
 def test_yaml_that_once_broke_the_loader_is_a_world_error(extra: str, message: str, line: int) -> None:
