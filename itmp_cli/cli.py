@@ -100,7 +100,12 @@ def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission
 
 @contextlib.contextmanager
 def _reported() -> Iterator[None]:
-    """Turn every error into a message on stderr and its exit code; never a traceback."""
+    """Turn every error into a message on stderr and its exit code; never a traceback. Formulas as deep
+    as the parser accepts get the recursion room they need (spec.parser.RECURSION_ROOM)."""
+    from .spec.parser import RECURSION_ROOM
+
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, RECURSION_ROOM))
     try:
         yield
     except ItmpError as e:
@@ -119,6 +124,8 @@ def _reported() -> Iterator[None]:
             raise
         say(f"internal error: {type(e).__name__}: {e} (set ITMP_DEBUG=1 for a traceback)")
         raise typer.Exit(3) from None
+    finally:
+        sys.setrecursionlimit(limit)
 
 
 @app.command()

@@ -6,7 +6,7 @@ import functools
 import math
 from pathlib import Path
 
-from lark import Lark, Transformer, v_args
+from lark import Lark, Transformer_NonRecursive, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..errors import SourceLocation, SpecError
@@ -14,6 +14,12 @@ from ..io_util import read_text
 from . import ast
 
 GRAMMAR_FILE = "itmp.lark"
+MAX_NESTING = 1000
+"""Deepest parse tree accepted: operators nested in one another, a conjunction of n terms or a chain
+of n tasks counting about n (docs/reliability.md). The command line gives the recursion that room."""
+RECURSION_ROOM = 12 * MAX_NESTING
+"""Python recursion limit the command line sets: each nesting level costs a few frames in the
+encoder, the checker and the tree's own hashing."""
 MAX_INT_DIGITS = 18
 """Object ids and step bounds longer than this are refused (Python refuses over 4300 digits anyway)."""
 
@@ -83,7 +89,7 @@ class _Location:
 
 
 @v_args(inline=True)
-class _ToAst(Transformer):
+class _ToAst(Transformer_NonRecursive):
     """Builds the typed tree; semantic checks that need a position happen here."""
 
     def __init__(self, where: _Location):
@@ -319,6 +325,13 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
         ) from None
     except UnexpectedInput as e:  # any other lexer or parser complaint
         raise SpecError(f"syntax error: {e}", where.at(getattr(e, "line", 1), getattr(e, "column", 1))) from None
+    depth = _depth(tree)
+    if depth > MAX_NESTING:
+        raise SpecError(
+            f"the formula nests {depth} levels deep; at most {MAX_NESTING} are allowed (a conjunction or a chain "
+            "of n parts is about n levels)",
+            SourceLocation(path, 1, 1),  # the whole formula: no line to quote
+        )
     try:
         return _ToAst(where).transform(tree)
     except VisitError as e:
@@ -327,6 +340,16 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
         raise
     except RecursionError:
         raise SpecError("the formula is nested too deeply", where.at(1, 1)) from None
+
+
+def _depth(tree) -> int:
+    """The parse tree's depth, counted without recursion (the tree may be deeper than Python's stack)."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in getattr(node, "children", ()) if hasattr(child, "children"))
+    return deepest
 
 
 def load_formula(path: str | Path) -> ast.Mission:

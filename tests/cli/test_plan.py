@@ -369,3 +369,20 @@ def test_a_huge_number_is_quoted_in_exponent_form(tmp_path: Path) -> None:
     spec.write_text("F GoTo(1e308, 1e308)\n")
     done = run_itmp("plan", spec, SEED_WORLD)
     assert done.returncode == 1 and "(1e+308, 1e+308)" in done.stderr and "0" * 30 not in done.stderr
+
+
+def test_long_flat_formulas_are_planned_and_the_nesting_limit_is_stated(tmp_path: Path) -> None:
+    # Regression (issue 14, item 7): a conjunction of 500 terms or a chain of 500 tasks was refused
+    # as "nested too deeply", a limit no message stated.
+    flat, chain, deep = tmp_path / "flat.ltl", tmp_path / "chain.ltl", tmp_path / "deep.ltl"
+    flat.write_text("F GoTo(-3000, -2000) & " + " & ".join(f"G x >= {-4000 - i}" for i in range(499)) + "\n")
+    chain.write_text(" U ".join("GoTo(-3000, -2000)" if i % 2 else "GoHome" for i in range(500)) + "\n")
+    deep.write_text(" & ".join("G x >= -4000" for _ in range(1200)) + "\n")
+    planned = run_itmp("plan", flat, SEED_WORLD, "-f", "json")
+    assert planned.returncode == 0, planned.stderr
+    assert json.loads(planned.stdout)["objective"]["value"] == 1000.0
+    checked = run_itmp("check", chain, SEED_WORLD)
+    assert checked.returncode == 0 and checked.stdout.count(" U ") == 499
+    refused = run_itmp("check", deep)
+    assert refused.returncode == 2 and "levels deep; at most 1000 are allowed" in refused.stderr
+    assert len(refused.stderr) < 400  # the message, not the whole line of formula
