@@ -213,7 +213,12 @@ MAX_INT_DIGITS = 18
 """Longest integer literal a world file may hold."""
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's parser where PyYAML was built with it (about 10 times faster on large worlds), the
+pure-Python one otherwise; both construct with PyYAML's safe constructor, so the rules below hold."""
+
+
+class _UniqueKeyLoader(_SAFE_LOADER):
     """Safe loader that rejects duplicate mapping keys instead of keeping the last one, keys that are
     collections, and integers too long to be numbers of a world."""
 
@@ -257,7 +262,7 @@ def _check_depth(text: str) -> None:
 
     PyYAML's event parser keeps its own stack, so counting events is safe at any depth."""
     depth = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=_SAFE_LOADER):
         if isinstance(event, yaml.CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:
