@@ -10,6 +10,7 @@ import json
 import math
 import os
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -192,12 +193,13 @@ def plan(
             check_plot_path(plot)
         for target, option in ((output, "-o"), (export_model, "--export-model")):
             _check_writable(target, option)  # before the solve, not after it
+        started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
         mission, w = _load(spec, world, quiet)
         request = Request(
             objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
         )
         show = not quiet and (progress or sys.stderr.isatty())
-        planner = Planner(mission, w, request, (lambda msg: say(f"itmp: {msg}")) if show else None)
+        planner = Planner(mission, w, request, (lambda msg: say(f"itmp: {msg}")) if show else None, started=started)
         result = planner.plan()
         if writer is not None and planner.chosen is not None:
             model = planner.export_model()

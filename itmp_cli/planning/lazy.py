@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 
 from ..backends import AUTO, AUTO_CHOICES, Backend, Result, Status, choose, get_backend
@@ -15,6 +18,34 @@ FALLBACK = AUTO_CHOICES[-1]
 """What ``auto`` turns to when its choice fails on a model: HiGHS, which takes every model."""
 
 
+@contextlib.contextmanager
+def interrupted_at(deadline: float | None, message: str) -> Iterator[None]:
+    """Stop the Python work inside at ``deadline`` (a ``time.monotonic()`` reading) with SolverError.
+
+    For the exact geometry, which runs in Python and polls no clock: a timer signal interrupts it.
+    Only in the main thread, where signals are delivered; elsewhere the work runs to its end.
+    """
+    if deadline is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    class Expired(BaseException):
+        """Not an Exception, so no ``except Exception`` on the way can swallow it."""
+
+    def expire(signum, frame):
+        raise Expired()
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 0.001))
+    try:
+        yield
+    except Expired:
+        raise SolverError(message) from None
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
 class Solving:
     """The back end of a planning run, with the deadline every solve shares and the time spent.
 
@@ -23,7 +54,7 @@ class Solving:
     horizon of a mission, as the rule looks only at the kind of model).
     """
 
-    def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None]):
+    def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None], started: float | None = None):
         self.chosen_by = "auto" if solver == AUTO else "user"
         self.solver = "none" if solver == AUTO else solver
         """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
@@ -31,7 +62,8 @@ class Solving:
         self.failed: set[str] = set()
         """Solvers that failed on a model of this run; ``auto`` does not choose them again."""
         self.progress = progress
-        self.started = time.monotonic()
+        self.started = time.monotonic() if started is None else started
+        """When the run's clock started (``time.monotonic()``): the command line starts it before loading."""
         self.deadline = None if time_limit is None else self.started + time_limit
         self.solve_ms = 0.0
         self.used = False

@@ -17,7 +17,7 @@ from ..plan import Objective, Plan
 from ..spec import ast
 from ..world import World
 from .attempt import Attempt, HorizonSolver
-from .lazy import Solving
+from .lazy import Solving, interrupted_at
 from .prior import Prior, compute_prior
 from .request import DEFAULT_MAX_HORIZON, Request
 from .search import search
@@ -26,10 +26,19 @@ from .search import search
 class Planner:
     """One planning run over (mission, world, request). Construction only checks the request."""
 
-    def __init__(self, mission: ast.Mission, world: World, request: Request, progress: Callable[[str], None] | None = None):
+    def __init__(
+        self,
+        mission: ast.Mission,
+        world: World,
+        request: Request,
+        progress: Callable[[str], None] | None = None,
+        started: float | None = None,
+    ):
+        """``started``: a ``time.monotonic()`` reading from which the time limit counts (default: now)."""
         self.kinds = request.objectives()
         self.mission, self.world, self.request = mission, world, request
         self.progress = progress or (lambda _msg: None)
+        self.started = started
         self.horizons: HorizonSolver | None = None
         self.chosen: Attempt | None = None
         """The attempt whose plan was printed."""
@@ -41,9 +50,9 @@ class Planner:
     def prepare(self) -> HorizonSolver:
         """Exact geometry before any solve (may raise NoPlanError); done once, by the first call."""
         if self.horizons is None:
-            # The clock starts here: the time limit covers the geometry's solves too.
-            solving = Solving(self.request.solver, self.request.time_limit, self.progress)
-            prior = compute_prior(self.mission, self.world, self.kinds, self.request.formulation)
+            solving = Solving(self.request.solver, self.request.time_limit, self.progress, self.started)
+            with interrupted_at(solving.deadline, "the time limit ran out in the exact geometry, before any horizon was solved"):
+                prior = compute_prior(self.mission, self.world, self.kinds, self.request.formulation)
             self.horizons = HorizonSolver(self.mission, self.world, self.request, self.kinds, prior, solving)
         return self.horizons
 
