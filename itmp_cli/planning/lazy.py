@@ -39,6 +39,7 @@ def interrupted_at(deadline: float | None, message: str) -> Iterator[None]:
     signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 0.001))
     try:
         yield
+        signal.setitimer(signal.ITIMER_REAL, 0)  # inside the try: an alarm just before it is still caught
     except Expired:
         raise SolverError(message) from None
     finally:
@@ -59,8 +60,6 @@ class Solving:
         self.solver = "none" if solver == AUTO else solver
         """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
         self._backend: Backend | None = None
-        self.failed: set[str] = set()
-        """Solvers that failed on a model of this run; ``auto`` does not choose them again."""
         self.progress = progress
         self.started = time.monotonic() if started is None else started
         """When the run's clock started (``time.monotonic()``): the command line starts it before loading."""
@@ -79,13 +78,12 @@ class Solving:
         return self._backend
 
     def backend_for(self, model: Model) -> Backend:
-        if self.chosen_by == "auto":
+        """With ``auto``, the rule looks at the first model only: it depends on the kind of model, which
+        every horizon of a mission shares, and a model the choice cannot solve falls back (``solve``)."""
+        if self.chosen_by == "auto" and self._backend is None:
             name, why = choose(model)
-            if name in self.failed:
-                name, why = FALLBACK, f"{name} failed on this mission"
-            if name != self.solver:
-                self.progress(f"solver: {name} (auto: {why})")
-                self.solver, self._backend = name, get_backend(name)
+            self.progress(f"solver: {name} (auto: {why})")
+            self.solver, self._backend = name, get_backend(name)
         return self.backend
 
     def elapsed(self) -> float:
@@ -116,7 +114,7 @@ class Solving:
             if result.status is Status.ERROR and self.chosen_by == "auto" and backend.name != FALLBACK:
                 # The rule's choice could not answer: the general MILP solver takes this and later models.
                 self.progress(f"{backend.name} failed ({result.message or 'no details'}); trying {FALLBACK}")
-                self.failed.add(backend.name)
+                self.solver, self._backend = FALLBACK, get_backend(FALLBACK)
                 continue
             if result.status is Status.ERROR:
                 raise SolverError(f"{backend.name} failed: {result.message or 'no details'}")

@@ -71,12 +71,19 @@ cells = st.integers(1, 18).map(lambda c: c * 500)
 points = st.tuples(cells, cells)
 
 
+def _deliveries(max_obstacles: int) -> dict[str, st.SearchStrategy]:
+    """One or two objects, a target per object slot, and a few rectangles."""
+    return {
+        "objects": st.lists(points, min_size=1, max_size=2, unique=True),
+        "targets": st.lists(points, min_size=2, max_size=2, unique=True),
+        "obstacles": st.lists(
+            st.tuples(cells, cells, st.sampled_from([500, 1000]), st.sampled_from([500, 2000])), max_size=max_obstacles
+        ),
+    }
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    objects=st.lists(points, min_size=1, max_size=2, unique=True),
-    targets=st.lists(points, min_size=2, max_size=2, unique=True),
-    obstacles=st.lists(st.tuples(cells, cells, st.sampled_from([500, 1000]), st.sampled_from([500, 2000])), max_size=3),
-)
+@given(**_deliveries(max_obstacles=3))
 def test_held_karp_equals_brute_force(objects, targets, obstacles) -> None:
     world = _world(objects, obstacles, targets)
     drops = " & ".join(f"F DropOff[{j + 1}, t{j + 1}]" for j in range(len(objects)))
@@ -131,11 +138,7 @@ def test_three_unordered_deliveries_start_from_the_best_one_object_tour() -> Non
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    objects=st.lists(points, min_size=1, max_size=2, unique=True),
-    targets=st.lists(points, min_size=2, max_size=2, unique=True),
-    obstacles=st.lists(st.tuples(cells, cells, st.sampled_from([500, 1000]), st.sampled_from([500, 2000])), max_size=2),
-)
+@given(**_deliveries(max_obstacles=2))
 def test_the_tour_bound_never_exceeds_the_milp_optimum(objects, targets, obstacles) -> None:
     world = _world(objects, obstacles, targets)
     drops = " & ".join(f"F DropOff[{j + 1}, t{j + 1}]" for j in range(len(objects)))
