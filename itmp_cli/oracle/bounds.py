@@ -10,6 +10,7 @@ globally optimal.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..spec import ast
@@ -91,3 +92,97 @@ def stages_cost(stages: list[Stage], world: World) -> float | None:
         return None
     obstacles = [r for _, r in world.inflated_obstacles()]
     return chain_cost(world.robot.start, [s.points for s in stages], world.workspace, obstacles, metric="manhattan")
+
+
+Box = tuple[float, float, float, float]
+"""x_lo, x_hi, y_lo, y_hi; infinite sides for a half-plane such as ``x >= 8000``."""
+
+
+def reach_bound(formula: ast.Formula, world: World) -> float:
+    """A lower bound on the Manhattan length of every plan, from the places the formula makes the
+    robot reach: ``F in(b)`` costs at least the distance from the start to ``b``, ``F (in(a) & F in(b))``
+    the distance to ``a`` plus the gap from ``a`` to ``b``; ``&`` takes the larger, ``|`` the smaller.
+
+    Distances ignore obstacles (so they are bounds, weaker than the exact chain costs above); places are
+    exact as the encoder enforces them (a point, a region, a half-plane of one coordinate).
+    """
+    x, y = world.robot.start
+    return _lower(formula, (x, x, y, y), world)
+
+
+def _lower(f: ast.Formula, origin: Box, world: World) -> float:
+    """Length the robot, somewhere in ``origin`` now, must still drive for ``f`` to hold now."""
+    place = _place(f, world)
+    if place is not None:
+        return _gap(origin, place)
+    match f:
+        case ast.And(left, right):
+            best = max(_lower(left, origin, world), _lower(right, origin, world))
+            for here, rest in ((left, right), (right, left)):
+                pinned = _place(here, world)
+                if pinned is not None:  # the robot is in ``pinned`` now: the rest is driven from there
+                    best = max(best, _gap(origin, pinned) + _lower(rest, pinned, world))
+            return best
+        case ast.Or(left, right):
+            return min(_lower(left, origin, world), _lower(right, origin, world))
+        case ast.Eventually(arg, _) | ast.Next(arg):
+            return _lower(arg, origin, world)
+        case ast.Always(arg, bound) if bound is None or bound.lo == 0:
+            return _lower(arg, origin, world)  # it holds now, among other instants
+        case ast.Until(left, right, _) if isinstance(left, ast.Task):  # the task chain: left, then right later
+            pinned = _place(left, world)
+            if pinned is None:
+                return _lower(right, origin, world)
+            return _gap(origin, pinned) + _lower(right, pinned, world)
+        case ast.Until(_, right, _):
+            return _lower(right, origin, world)
+    return 0.0
+
+
+def _place(f: ast.Formula, world: World) -> Box | None:
+    """Where the reference point is at an instant where ``f`` holds, when ``f`` pins it."""
+    match f:
+        case ast.In(region):
+            r = world.regions[region]
+            return (r.x.lo, r.x.hi, r.y.lo, r.y.hi)
+        case ast.At(target) | ast.GoTo(target):
+            px, py = world.point(ast.place(target))
+            return (px, px, py, py)
+        case ast.Home() | ast.GoHome():
+            px, py = world.robot.home_point
+            return (px, px, py, py)
+        case ast.DropOff(obj, target) if target is not None:
+            poses = [p for _, p in world.poses_in_front(obj, world.point(ast.place(target)))]
+            return (min(p[0] for p in poses), max(p[0] for p in poses), min(p[1] for p in poses), max(p[1] for p in poses))
+        case ast.Relation():
+            return _half_plane(f)
+    return None
+
+
+def _half_plane(f: ast.Relation) -> Box | None:
+    """``a·x + c ⋈ 0`` (or y) as a box with infinite sides; None for any other relation."""
+    if f.op not in ("<=", "<", ">=", ">", "="):
+        return None
+    coefs: dict[ast.Shifted, float] = {}
+    for side, sign in ((f.lhs, 1.0), (f.rhs, -1.0)):
+        for term, a in side.coefs:
+            coefs[term] = coefs.get(term, 0.0) + sign * a
+    coefs = {t: a for t, a in coefs.items() if a != 0.0}
+    if len(coefs) != 1:
+        return None
+    ((term, a),) = coefs.items()
+    if term.shifts or term.var.obj is not None or term.var.name not in ("x", "y"):
+        return None
+    value = -(f.lhs.const - f.rhs.const) / a
+    below = f.op in ("<=", "<") if a > 0 else f.op in (">=", ">")
+    lo, hi = (-math.inf, value) if below else (value, math.inf)
+    if f.op == "=":
+        lo = hi = value
+    return (lo, hi, -math.inf, math.inf) if term.var.name == "x" else (-math.inf, math.inf, lo, hi)
+
+
+def _gap(a: Box, b: Box) -> float:
+    """The Manhattan distance between two boxes, ignoring obstacles."""
+    dx = max(0.0, b[0] - a[1], a[0] - b[1])
+    dy = max(0.0, b[2] - a[3], a[2] - b[3])
+    return dx + dy

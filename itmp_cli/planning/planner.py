@@ -45,7 +45,9 @@ class Planner:
         self.search_cut_short: int | None = None
         """The horizon at which the time limit stopped the search for a better plan, if it did."""
         self.search_ran_out = False
-        """The search reached --max-horizon while its plans still improved."""
+        """The search reached --max-horizon while its plans may still have improved."""
+        self.search_global = False
+        """The search covered the formula's temporal reach with a proven answer (search.py)."""
 
     def prepare(self) -> HorizonSolver:
         """Exact geometry before any solve (may raise NoPlanError); done once, by the first call."""
@@ -90,7 +92,7 @@ class Planner:
         horizons = self.prepare()
         outcome = search(horizons, self.request.horizon, self.max_horizon)
         found = self.chosen = outcome.best
-        self.search_cut_short, self.search_ran_out = outcome.cut_short, outcome.ran_out
+        self.search_cut_short, self.search_ran_out, self.search_global = outcome.cut_short, outcome.ran_out, outcome.global_
         plan = Plan(
             waypoints=found.encoding.trace(found.result.values),
             status=self._status(found.result).value,
@@ -132,4 +134,4 @@ class Planner:
     def _optimality(self, result: Result) -> str | None:
         if self._status(result) is not Status.OPTIMAL:
             return None
-        return "global" if self.horizons.meets_bound(result) else "horizon"
+        return "global" if self.search_global or self.horizons.meets_bound(result) else "horizon"

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 from ..check.diagnose import infeasibility_reasons
 from ..errors import NoPlanError
-from ..oracle.bounds import chain_stages, stages_cost
+from ..oracle.bounds import chain_stages, reach_bound, stages_cost
 from ..oracle.firstplan import geometric_plan
 from ..oracle.tours import best_tour, ordered_chain, unordered_visits
 from ..plan import Objective, Waypoint
@@ -43,10 +43,11 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
     """
     started = time.perf_counter()
     geometry = formulation != "slides"  # the slides had no exact geometry
+    reached = reach_bound(mission.formula, world) if geometry and kinds[0] == Objective.MANHATTAN else None
     if geometry:
         toured = _tour_prior(mission, world, kinds)
         if toured is not None:
-            return replace(toured, build_ms=(time.perf_counter() - started) * 1000)
+            return replace(toured, bound=_larger(toured.bound, reached), build_ms=(time.perf_counter() - started) * 1000)
     found = geometric_plan(mission, world) if geometry and kinds != (Objective.FEASIBLE,) else None
     bound = None
     forced = chain_stages(mission.formula, world)
@@ -62,7 +63,13 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
             raise no_plan(mission, world, f"{what} (exact shortest paths)")
         if geometry and kinds[0] == Objective.MANHATTAN:
             bound = cost
-    return Prior(None if found is None else found[0], bound, (time.perf_counter() - started) * 1000)
+    return Prior(None if found is None else found[0], _larger(bound, reached), (time.perf_counter() - started) * 1000)
+
+
+def _larger(bound: float | None, other: float | None) -> float | None:
+    """The stronger of two lower bounds; a zero bound says nothing and is left out."""
+    known = [b for b in (bound, other) if b]
+    return max(known) if known else bound
 
 
 def _tour_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...]) -> Prior | None:

@@ -8,6 +8,7 @@ from ..backends import Result, Status
 from ..errors import SolverError
 from ..plan import Objective
 from ..spec.format import format_number
+from ..spec.reach import patience, temporal_reach
 from .attempt import Attempt, HorizonSolver, tolerance
 from .prior import no_plan
 
@@ -18,45 +19,62 @@ class Outcome:
     cut_short: int | None = None
     """The horizon at which the time limit stopped the search for a better plan, if it did."""
     ran_out: bool = False
-    """The search reached the largest horizon allowed while its plans were still improving."""
+    """The search reached the largest horizon allowed while its plans may still have improved."""
+    global_: bool = False
+    """The formula's temporal reach was searched with a proven answer: no horizon holds a better plan."""
 
 
 def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outcome:
-    """The plan of the fixed horizon, or of the best horizon up to ``max_horizon``."""
+    """The plan of the fixed horizon, or of the best horizon up to ``max_horizon``.
+
+    Raised from the smallest feasible horizon while the optimum improves, and then for as many
+    horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``); never
+    beyond the formula's temporal reach, where no horizon can do better. Reaching that instant with a
+    proven answer makes the plan globally optimal.
+    """
     if fixed is not None:
         found = horizons.attempt(fixed)
         _report(horizons, found, None)
         _raise_for(horizons, found.result, fixed, fixed=True)
         return Outcome(found)
+    formula = horizons.mission.formula
+    reach = temporal_reach(formula)
+    capped = reach is not None and reach <= max_horizon
+    last = max(1, reach) if capped else max_horizon
+    wait = max(1, patience(formula))
+    if capped:
+        horizons.solving.progress(f"the mission looks no further than instant {reach}: no larger horizon can do better")
     first = horizons.prior.first
     best: Attempt | None = None
     cut_short = None
     lowest = 1
-    if first is not None and len(first) - 1 <= max_horizon:
+    if first is not None:
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
-        lowest = len(first) - 1
-    ran_out = False
-    for horizon in range(lowest, max_horizon + 1):
+        lowest = min(len(first) - 1, last)
+    ran_out = proven_at_reach = False
+    for horizon in range(lowest, last + 1):
         if best is not None and horizons.solving.out_of_time():
             cut_short = horizon  # no time left to ask this horizon for a better plan
             break
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
         status = current.result.status
         _report(horizons, current, best)
-        if status is Status.CUTOFF:
-            break
+        proven_at_reach = horizon == last and capped and status in (Status.OPTIMAL, Status.CUTOFF, Status.INFEASIBLE)
         if status is Status.INFEASIBLE:
             continue
-        if not status.has_plan:  # a limit was reached
+        if not status.has_plan and status is not Status.CUTOFF:  # a limit was reached
             if best is not None:
                 cut_short = horizon
                 break
             _raise_for(horizons, current.result, horizon, fixed=False)
-        if best is not None and not improves(current.scores, best.scores):
-            if status is not Status.OPTIMAL and horizons.solving.deadline is not None:  # a limit left this horizon unproven
+        if best is not None and (status is Status.CUTOFF or not improves(current.scores, best.scores)):
+            if status is Status.FEASIBLE and horizons.solving.deadline is not None:  # a limit left this horizon unproven
                 cut_short = horizon
-            break
+                break
+            if horizon - best.encoding.K >= wait:
+                break
+            continue
         best = current
         if horizons.kinds == (Objective.FEASIBLE,):
             break
@@ -66,10 +84,28 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             )
             break
     else:
-        ran_out = best is not None and best.encoding.K == max_horizon
+        ran_out = best is not None and not capped
     if best is None:
-        _raise_for(horizons, Result(Status.INFEASIBLE), max_horizon, fixed=False)
-    return Outcome(best, cut_short, ran_out)
+        _raise_for(horizons, Result(Status.INFEASIBLE), last, fixed=False, capped=capped)
+    elif capped and not proven_at_reach and cut_short is None and horizons.kinds != (Objective.FEASIBLE,):
+        best, proven_at_reach, cut_short = _settle_at_reach(horizons, best, last)
+    return Outcome(best, cut_short, ran_out, global_=capped and proven_at_reach and cut_short is None)
+
+
+def _settle_at_reach(horizons: HorizonSolver, best: Attempt, reach: int) -> tuple[Attempt, bool, int | None]:
+    """Ask the formula's reach for a better plan: its answer covers every larger horizon too."""
+    if horizons.meets_bound(best.result):
+        return best, True, None
+    if horizons.solving.out_of_time():
+        return best, False, reach
+    current = horizons.attempt(reach, best.scores[0])
+    _report(horizons, current, best)
+    status = current.result.status
+    if status.has_plan and improves(current.scores, best.scores):
+        return current, status is Status.OPTIMAL, None
+    if status in (Status.CUTOFF, Status.INFEASIBLE, Status.OPTIMAL):
+        return best, True, None
+    return best, False, reach
 
 
 def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> None:
@@ -97,11 +133,13 @@ def improves(new: tuple[float, ...], old: tuple[float, ...]) -> bool:
     return False
 
 
-def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: bool) -> None:
+def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: bool, capped: bool = False) -> None:
     if result.status.has_plan:
         return
     if result.status in (Status.INFEASIBLE, Status.CUTOFF):
         scope = f"horizon {horizon}" if fixed else f"any horizon up to {horizon}"
+        if capped:
+            scope = f"any horizon (the mission looks no further than instant {horizon})"
         raise no_plan(
             horizons.mission,
             horizons.world,
