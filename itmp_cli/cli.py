@@ -83,7 +83,9 @@ def _solver_name(name: str) -> str:
         raise typer.BadParameter(str(e)) from None
 
 
-def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission, World | None]:
+def _load(spec: Path, world_path: Path | None, quiet: bool, foresee: bool = False) -> tuple[ast.Mission, World | None]:
+    """The mission and the world, references checked, warnings said; ``foresee`` also warns of the parts
+    that cannot hold in the world (``itmp plan`` says them as the reasons of its "no plan" instead)."""
     from .check.diagnose import check_references, warnings_for
     from .spec import load_formula
     from .world import load_world
@@ -94,7 +96,7 @@ def _load(spec: Path, world_path: Path | None, quiet: bool) -> tuple[ast.Mission
         world = load_world(world_path)
         check_references(mission, world, mission.text)
     if not quiet:
-        for warning in warnings_for(mission):
+        for warning in warnings_for(mission, world if foresee else None):
             say(f"warning: {warning}")
     return mission, world
 
@@ -243,7 +245,7 @@ def check(
     from .spec import format_formula
 
     with _reported():
-        mission, _ = _load(spec, world, quiet)
+        mission, _ = _load(spec, world, quiet, foresee=True)
         typer.echo(format_formula(mission.formula))
 
 

@@ -9,6 +9,7 @@ from ..oracle.geometry import manhattan_shortest_path
 from ..spec import ast
 from ..spec.format import format_formula, format_point
 from ..world import HOME, World
+from .verify import truth_values
 
 
 def _locate(text: str, path: str, word: str) -> SourceLocation:
@@ -39,8 +40,9 @@ def check_references(mission: ast.Mission, world: World, text: str) -> None:
         raise SpecError(f"unknown region '{name}' (the world's regions: {have})", _locate(text, mission.source, name))
 
 
-def warnings_for(mission: ast.Mission) -> list[str]:
-    """Legal missions that are probably not what the user meant."""
+def warnings_for(mission: ast.Mission, world: World | None = None) -> list[str]:
+    """Legal missions that are probably not what the user meant; with the world, also the parts that
+    cannot hold there (certain_failures), which would end in "no plan"."""
     found = []
     if isinstance(mission.formula, ast.Task):
         text = format_formula(mission.formula)
@@ -48,6 +50,10 @@ def warnings_for(mission: ast.Mission) -> list[str]:
             f"{mission.source}: the mission is the bare task '{text}', which would have to hold at instant 0, "
             f"before any step; did you mean 'F {text}'?"
         )
+    elif world is not None:
+        fatal = certain_failures(mission, world)
+        found.extend(f"{mission.source}: {reason}, so no plan exists" for reason in fatal)
+        found.extend(f"{mission.source}: {r}" for r in _impossible_headings(mission, world).values() if r not in fatal)
     return found
 
 
@@ -65,10 +71,8 @@ def _unreachable(world: World, p: tuple[float, float]) -> str | None:
 
 
 def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
-    """Certain facts that explain a missing plan: tasks that can never complete, a bare task at the top."""
-    reasons = []
-    if isinstance(mission.formula, ast.Task):
-        reasons.append("the mission is a bare task, which would have to hold at instant 0: write 'F ...'")
+    """Certain facts that explain a missing plan: parts that cannot hold (certain_failures), tasks that can never complete."""
+    reasons = certain_failures(mission, world)
     for node in sorted({n for n in mission.formula.walk() if isinstance(n, ast.Task)}, key=format_formula):
         text = format_formula(node)
         if isinstance(node, (ast.GoTo, ast.GoHome)):
@@ -88,3 +92,177 @@ def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
             detail = "; ".join(f"facing {h:g}° from {format_point(p)} is {why}" for h, p, why in poses)
             reasons.append(f"{text} can never complete: no pose in front of {format_point(target)} is reachable: {detail}")
     return reasons
+
+
+SEARCHED_STEPS = 30
+"""How many steps the fewest-steps search counts, to name the number a deadline misses."""
+
+
+def certain_failures(mission: ast.Mission, world: World) -> list[str]:
+    """Parts of the mission that cannot hold, known before any solve: each is a reason for "no plan"
+    and a warning of ``itmp check``. Three kinds: what instant 0 decides, headings outside the
+    world's heading set, and bounded deadlines nearer than the fewest steps the geometry needs."""
+    found = _false_at_start(mission, world)
+    impossible = _impossible_headings(mission, world)
+    if impossible and _never(mission.formula, set(impossible)):
+        found.extend(impossible.values())
+    found.extend(_deadlines_too_near(mission.formula, world))
+    return found
+
+
+def _never(f: ast.Formula, impossible: set[ast.Formula]) -> bool:
+    """The formula holds at no instant of any trace, given atoms that never hold (sound, not complete)."""
+    match f:
+        case ast.Const(value):
+            return not value
+        case ast.And(left, right):
+            return _never(left, impossible) or _never(right, impossible)
+        case ast.Or(left, right):
+            return _never(left, impossible) and _never(right, impossible)
+        case ast.Eventually(arg, _) | ast.Next(arg) | ast.Prev(arg) | ast.Last(arg):
+            return _never(arg, impossible)
+        case ast.Always(arg, bound) if bound is None or bound.lo == 0:
+            return _never(arg, impossible)
+        case ast.Until(left, right, _) if isinstance(left, ast.Task):
+            return _never(left, impossible) or _never(right, impossible)
+        case ast.Until(_, right, _) | ast.Since(_, right, _):
+            return _never(right, impossible)
+    return f in impossible
+
+
+def _start_plan(world: World) -> dict:
+    """The one-instant trace of the start, for evaluating atoms at instant 0 with the checker."""
+    x, y = world.robot.start
+    waypoint = dict.fromkeys(("carrying", "object", "target"))
+    waypoint |= {"k": 0, "primitive": "Start", "x": x, "y": y, "theta": world.robot.heading}
+    waypoint["objects"] = {str(o.id): list(o.position) for o in world.objects}
+    return {"horizon": 0, "objective": {"kind": "feasible", "value": 0.0}, "waypoints": [waypoint]}
+
+
+def _at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
+    """The formula's truth at instant 0 where the start alone decides it, else None (three-valued)."""
+
+    def at(g: ast.Formula) -> bool | None:
+        return _at_start(g, world, start)
+
+    match f:
+        case ast.Const(value):
+            return value
+        case ast.Task():
+            return False  # no step has ended at instant 0
+        case ast.Relation(lhs, _, rhs) if any(run > 0 for s, _ in lhs.coefs + rhs.coefs for run in s.shifts):
+            return None  # reads a later instant
+        case ast.In() | ast.At() | ast.Home() | ast.Carrying() | ast.Relation():
+            try:
+                return truth_values(f, world, start)[0]
+            except ValueError:  # the checker cannot read it on this start: say nothing
+                return None
+        case ast.Not(arg):
+            value = at(arg)
+            return None if value is None else not value
+        case ast.And(left, right):
+            a, b = at(left), at(right)
+            return False if False in (a, b) else (True if a and b else None)
+        case ast.Or(left, right):
+            a, b = at(left), at(right)
+            return True if True in (a, b) else (False if a is False and b is False else None)
+        case ast.Implies(left, right):
+            return at(ast.Or(ast.Not(left), right))
+        case ast.Always(arg, bound) if bound is None or bound.lo == 0:
+            return False if at(arg) is False else None
+        case ast.Eventually(arg, bound) if bound is None or bound.lo == 0:
+            return True if at(arg) else None
+        case ast.Until(left, right, bound) if not isinstance(left, ast.Task):
+            a, b = at(left), at(right)
+            if bound is None or bound.lo == 0:
+                return True if b else (False if a is False and b is False else None)
+            return False if a is False else None
+        case ast.Prev():
+            return False  # strong previous: there is no instant before 0
+        case ast.Since(_, right, bound):
+            return at(right) if bound is None or bound.lo == 0 else False
+    return None
+
+
+def _conjuncts(f: ast.Formula) -> list[ast.Formula]:
+    return _conjuncts(f.left) + _conjuncts(f.right) if isinstance(f, ast.And) else [f]
+
+
+def _false_at_start(mission: ast.Mission, world: World) -> list[str]:
+    start = _start_plan(world)
+    if _at_start(mission.formula, world, start) is not False:
+        return []
+    where = f"the start {format_point(world.robot.start)}"
+    reasons = []
+    for part in _conjuncts(mission.formula):
+        if _at_start(part, world, start) is not False:
+            continue
+        text = format_formula(part)
+        if isinstance(part, ast.Until) and any(isinstance(n, ast.Task) for n in part.left.walk()):
+            reasons.append(
+                f"'{text}' is false at instant 0: a standard U needs its left side at every instant before its right, "
+                "and task atoms hold only at the instant a step ends, never at 0; for tasks in an order write a chain "
+                "of bare tasks (T1 U T2), or put the left side under F"
+            )
+        elif isinstance(part, ast.Task):
+            reasons.append(f"'{text}' is a bare task, which would have to hold at instant 0: write 'F {text}'")
+        else:
+            reasons.append(f"'{text}' is false at instant 0, at {where}")
+    return reasons or [f"the mission is false at instant 0, at {where}"]
+
+
+def _impossible_headings(mission: ast.Mission, world: World) -> dict[ast.Formula, str]:
+    """Relations on theta alone that no heading of the world's heading set satisfies, each with its reason."""
+    headings = world.headings()
+    reasons = {}
+    for node in sorted({n for n in mission.formula.walk() if isinstance(n, ast.Relation)}, key=format_formula):
+        variables = {s.var.name for s, _ in node.lhs.coefs + node.rhs.coefs}
+        if variables != {"theta"}:
+            continue
+        if not any(_holds_with_heading(node, world, h) for h in headings):
+            listed = ", ".join(f"{h:g}" for h in headings)
+            reasons[node] = f"'{format_formula(node)}' never holds: a heading is one of {{{listed}}} (the world's heading set)"
+    return reasons
+
+
+def _holds_with_heading(relation: ast.Relation, world: World, heading: float) -> bool:
+    start = _start_plan(world)
+    start["waypoints"][0]["theta"] = heading
+    return truth_values(relation, world, start)[0]
+
+
+def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
+    """``F[a,b] GoTo(p)`` (or ``in(r)``, ``at(p)``, ``home``) as a conjunct, with p more steps away than b."""
+    from ..oracle.links import fewest_steps_to  # numpy: only for missions with such a deadline
+
+    reasons = []
+    obstacles = [r for _, r in world.inflated_obstacles()]
+    for part in _conjuncts(formula):
+        if not (isinstance(part, ast.Eventually) and part.bound is not None):
+            continue
+        place = _place_of(part.arg, world)
+        if place is None:
+            continue
+        most = max(part.bound.hi, SEARCHED_STEPS)
+        needed = fewest_steps_to(world.robot.start, place, world.workspace, obstacles, most)
+        if needed is not None and needed > part.bound.hi:
+            count = f"more than {most}" if needed > most else f"at least {needed}"
+            reasons.append(
+                f"{format_formula(part.arg)} needs {count} steps from the start (straight steps that keep the "
+                f"side rule), but {format_formula(part)} allows {part.bound.hi}"
+            )
+    return reasons
+
+
+def _place_of(f: ast.Formula, world: World) -> tuple[float, float, float, float] | None:
+    match f:
+        case ast.GoTo(target) | ast.At(target):
+            x, y = world.point(ast.place(target))
+        case ast.GoHome() | ast.Home():
+            x, y = world.robot.home_point
+        case ast.In(region):
+            r = world.regions[region]
+            return (r.x.lo, r.x.hi, r.y.lo, r.y.hi)
+        case _:
+            return None
+    return (x, x, y, y)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
-from ..check.diagnose import infeasibility_reasons
+from ..check.diagnose import certain_failures, infeasibility_reasons
 from ..errors import NoPlanError
 from ..oracle.bounds import chain_stages, reach_bound, stages_cost
 from ..oracle.firstplan import geometric_plan
@@ -29,9 +29,10 @@ class Prior:
     build_ms: float = 0.0
 
 
-def no_plan(mission: ast.Mission, world: World, headline: str) -> NoPlanError:
-    """The error for a mission with no plan, with the cheap reasons the diagnosis finds."""
-    return NoPlanError(headline + "".join(f"\n  - {r}" for r in infeasibility_reasons(mission, world)))
+def no_plan(mission: ast.Mission, world: World, headline: str, more: tuple[str, ...] = ()) -> NoPlanError:
+    """The error for a mission with no plan, with the cheap reasons the diagnosis finds (and ``more``)."""
+    reasons = [*infeasibility_reasons(mission, world), *more]
+    return NoPlanError(headline + "".join(f"\n  - {r}" for r in reasons))
 
 
 def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...], formulation: str) -> Prior:
@@ -42,6 +43,8 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
     first plan of the one that gives it.
     """
     started = time.perf_counter()
+    if certain_failures(mission, world):
+        raise no_plan(mission, world, "no plan can satisfy the mission in this world, at any horizon")
     geometry = formulation != "slides"  # the slides had no exact geometry
     reached = reach_bound(mission.formula, world) if geometry and kinds[0] == Objective.MANHATTAN else None
     if geometry:

@@ -48,10 +48,10 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     best: Attempt | None = None
     cut_short = None
     lowest = 1
-    if first is not None:
+    if first is not None and len(first) - 1 <= last:
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
-        lowest = min(len(first) - 1, last)
+        lowest = len(first) - 1
     ran_out = proven_at_reach = False
     for horizon in range(lowest, last + 1):
         if best is not None and horizons.solving.out_of_time():
@@ -140,9 +140,14 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         scope = f"horizon {horizon}" if fixed else f"any horizon up to {horizon}"
         if capped:
             scope = f"any horizon (the mission looks no further than instant {horizon})"
+        first, more = horizons.prior.first, ()
+        if first is not None and len(first) - 1 > horizon:
+            option = "--horizon" if fixed else "--max-horizon"
+            more = (f"{option} {horizon} is below the {len(first) - 1} steps of a plan the geometry found: allow more steps",)
         raise no_plan(
             horizons.mission,
             horizons.world,
             f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md)",
+            more,
         )
     raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan")

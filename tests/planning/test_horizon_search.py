@@ -63,9 +63,10 @@ def test_a_bounded_mission_is_searched_to_its_reach_and_proven_global(solver: st
 
 
 def test_no_plan_within_the_reach_says_no_horizon_helps() -> None:
-    """Reaching b needs two steps round the wall; F[0,1] allows one, and no larger horizon can help."""
+    """Reaching b needs two steps round the wall; F[0,1] allows one, and no larger horizon can help.
+    (The diagnosis does not see through the conjunction, so the search itself must stop at instant 1.)"""
     with pytest.raises(NoPlanError, match="looks no further than instant 1"):
-        plan("F[0,1] in(b)", solver="cpsat")
+        plan("F[0,1] (in(b) & x >= 8500)", solver="cpsat")
 
 
 @pytest.mark.parametrize(
