@@ -273,6 +273,42 @@ def verify(
         typer.echo(f"{plan_file}: valid")
 
 
+@app.command("import-map")
+def import_map(
+    map_file: Path = typer.Argument(..., metavar="MAP.yaml", help="A ROS map_server map: its YAML file (the image beside it)."),
+    output: Path | None = typer.Option(None, "--output", "-o", help="Write the world to FILE (atomically) instead of stdout."),
+    units: str = typer.Option("m", help="World units: m (the map's own) or mm (coordinates times 1000)."),
+    unknown: str = typer.Option("occupied", help="What unknown cells are: occupied (never planned through) or free."),
+    min_area: float = typer.Option(0.0, help="Drop occupied specks (4-connected) of smaller area, in world units²."),
+    inflate: float = typer.Option(0.0, help="Grow every obstacle by this much on each side, in world units."),
+    robot_start: str | None = typer.Option(None, metavar="X,Y", help="Write a robot starting here (with --robot-size)."),
+    robot_size: float | None = typer.Option(None, help="The robot's footprint side, in world units (with --robot-start)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No summary on stderr."),
+) -> None:
+    """Turn a ROS occupancy-grid map into a world file: workspace, obstacles as rectangles, robot (docs/maps.md)."""
+    from .maps import ImportOptions
+    from .maps import import_map as make_world
+
+    with _reported():
+        start = None
+        if robot_start is not None:
+            try:
+                sx, sy = (float(v) for v in robot_start.split(","))
+            except ValueError:
+                raise InputError(f"--robot-start needs X,Y, two numbers, got '{robot_start}'") from None
+            start = (sx, sy)
+        options = ImportOptions(units, unknown, min_area, inflate, start, robot_size)
+        _check_writable(output, "-o")
+        done = make_world(map_file, options)
+        _emit(done.text, output)
+        if not quiet:
+            grid = done.grid
+            say(
+                f"itmp: {grid.columns} x {grid.rows} cells, {done.occupied_cells} occupied, {done.unknown_cells} unknown "
+                f"(taken as {unknown}): {done.obstacles} obstacles"
+            )
+
+
 @app.command()
 def solvers() -> None:
     """List the solvers usable on this machine, with their versions."""

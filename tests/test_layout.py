@@ -61,6 +61,11 @@ RULES = [
         "the language stands alone",
     ),
     ("itmp_cli.render", ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends"), "renderers read a plan's JSON form"),
+    (
+        "itmp_cli.maps",
+        ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends", "itmp_cli.oracle", "itmp_cli.check"),
+        "a map becomes a world file, and knows nothing of planning",
+    ),
     ("itmp_cli", ("itmp_cli.cli",), "nothing imports the command line"),
 ]
 

@@ -143,6 +143,8 @@ def _read_image(path: Path, entry: _Entry, mode: str) -> tuple[np.ndarray, np.nd
             return _shade(image, mode)
     except UnidentifiedImageError:
         raise MapError(f"image '{name}' is not an image Pillow can read (PGM, PNG, BMP, ...)", entry.where) from None
+    except (ValueError, SyntaxError, EOFError) as e:  # a known format with a broken header or body
+        raise MapError(f"image '{name}' is not an image Pillow can read: {e}", entry.where) from None
     except Image.DecompressionBombError as e:
         raise MapError(f"image '{name}' is too large: {e}", entry.where) from None
     except OSError as e:
