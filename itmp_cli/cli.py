@@ -156,7 +156,15 @@ def plan(
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
-    format: str = typer.Option("table", "--format", "-f", callback=_format_name, help="Output format: table, json or csv."),
+    format: str = typer.Option(
+        "table",
+        "--format",
+        "-f",
+        callback=_format_name,
+        help="Output format: table, json, csv, nav2 (ROS 2 poses, YAML) or geojson (plan and world).",
+    ),
+    frame: str | None = typer.Option(None, help="nav2: the poses' header.frame_id [default: map]."),
+    units: str | None = typer.Option(None, help="nav2: the world's units, m or mm; poses are in metres [default: m]."),
     output: Path | None = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Path | None = typer.Option(
         None,
@@ -183,6 +191,12 @@ def plan(
     from .render.plot import check_plot_path, render_plot
 
     with _reported():
+        if format != "nav2" and (frame is not None or units is not None):
+            raise InputError("--frame and --units are options of --format nav2")
+        if units not in (None, "m", "mm"):
+            raise InputError(f"--units is m or mm, got '{units}'")
+        if frame is not None and not frame.strip():
+            raise InputError("--frame needs a frame name, e.g. map")
         writer = None
         if export_model is not None:
             try:
@@ -208,7 +222,7 @@ def plan(
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
-        _emit(render(format, data), output)
+        _emit(render(format, data, w, frame or "map", units or "m"), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-FORMATS = ("table", "json", "csv")
+if TYPE_CHECKING:
+    from ..world import World
+
+FORMATS = ("table", "json", "csv", "nav2", "geojson")
 
 
-def render(format_name: str, plan: dict[str, Any]) -> str:
-    """The plan in one of FORMATS; each renderer is imported only when asked for."""
+def render(format_name: str, plan: dict[str, Any], world: World | None = None, frame: str = "map", units: str = "m") -> str:
+    """The plan in one of FORMATS; each renderer is imported only when asked for.
+
+    ``geojson`` draws the world too, so it needs it; ``frame`` and ``units`` are nav2's (docs/output.md)."""
     if format_name == "table":
         from .table import render_table
 
@@ -21,4 +26,14 @@ def render(format_name: str, plan: dict[str, Any]) -> str:
         from ..plan import dumps
 
         return dumps(plan)
+    if format_name == "nav2":
+        from .nav2 import render_nav2
+
+        return render_nav2(plan, frame, units)
+    if format_name == "geojson":
+        if world is None:
+            raise ValueError("the geojson format draws the world: pass it")
+        from .geojson import render_geojson
+
+        return render_geojson(plan, world)
     raise ValueError(f"unknown format {format_name!r}")
