@@ -158,7 +158,15 @@ def plan(
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
-    format: str = typer.Option("table", "--format", "-f", callback=_format_name, help="Output format: table, json or csv."),
+    format: str = typer.Option(
+        "table",
+        "--format",
+        "-f",
+        callback=_format_name,
+        help="Output format: table, json, csv, nav2 (ROS 2 poses, YAML) or geojson (plan and world).",
+    ),
+    frame: str | None = typer.Option(None, help="nav2: the poses' header.frame_id [default: map]."),
+    units: str | None = typer.Option(None, help="nav2: the world's units, m or mm; poses are in metres [default: m]."),
     output: Path | None = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Path | None = typer.Option(
         None,
@@ -185,6 +193,12 @@ def plan(
     from .render.plot import check_plot_path, render_plot
 
     with _reported():
+        if format != "nav2" and (frame is not None or units is not None):
+            raise InputError("--frame and --units are options of --format nav2")
+        if units not in (None, "m", "mm"):
+            raise InputError(f"--units is m or mm, got '{units}'")
+        if frame is not None and not frame.strip():
+            raise InputError("--frame needs a frame name, e.g. map")
         writer = None
         if export_model is not None:
             try:
@@ -210,7 +224,7 @@ def plan(
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
-        _emit(render(format, data), output)
+        _emit(render(format, data, w, frame or "map", units or "m"), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=spec.name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
@@ -273,6 +287,42 @@ def verify(
         if violations:
             raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
         typer.echo(f"{plan_file}: valid")
+
+
+@app.command("import-map")
+def import_map(
+    map_file: Path = typer.Argument(..., metavar="MAP.yaml", help="A ROS map_server map: its YAML file (the image beside it)."),
+    output: Path | None = typer.Option(None, "--output", "-o", help="Write the world to FILE (atomically) instead of stdout."),
+    units: str = typer.Option("m", help="World units: m (the map's own) or mm (coordinates times 1000)."),
+    unknown: str = typer.Option("occupied", help="What unknown cells are: occupied (never planned through) or free."),
+    min_area: float = typer.Option(0.0, help="Drop occupied specks (4-connected) of smaller area, in world units²."),
+    inflate: float = typer.Option(0.0, help="Grow every obstacle by this much on each side, in world units."),
+    robot_start: str | None = typer.Option(None, metavar="X,Y", help="Write a robot starting here (with --robot-size)."),
+    robot_size: float | None = typer.Option(None, help="The robot's footprint side, in world units (with --robot-start)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No summary on stderr."),
+) -> None:
+    """Turn a ROS occupancy-grid map into a world file: workspace, obstacles as rectangles, robot (docs/maps.md)."""
+    from .maps import ImportOptions
+    from .maps import import_map as make_world
+
+    with _reported():
+        start = None
+        if robot_start is not None:
+            try:
+                sx, sy = (float(v) for v in robot_start.split(","))
+            except ValueError:
+                raise InputError(f"--robot-start needs X,Y, two numbers, got '{robot_start}'") from None
+            start = (sx, sy)
+        options = ImportOptions(units, unknown, min_area, inflate, start, robot_size)
+        _check_writable(output, "-o")
+        done = make_world(map_file, options)
+        _emit(done.text, output)
+        if not quiet:
+            grid = done.grid
+            say(
+                f"itmp: {grid.columns} x {grid.rows} cells, {done.occupied_cells} occupied, {done.unknown_cells} unknown "
+                f"(taken as {unknown}): {done.obstacles} obstacles"
+            )
 
 
 @app.command()
