@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 
 from ..errors import SourceLocation, SpecError
 from ..oracle.geometry import manhattan_shortest_path
 from ..spec import ast
 from ..spec.format import format_formula, format_point
+from ..spec.parser import closest
 from ..world import HOME, World
 
 
@@ -31,12 +33,22 @@ def check_references(mission: ast.Mission, world: World, text: str) -> None:
     locations, regions = mission.names()
     for name in sorted(locations - set(world.locations) - {HOME}):
         have = ", ".join(sorted(world.locations)) or "none"
+        hint = _name_hint(name, [*world.locations, HOME], world.regions, f"a region: write in({name})")
         raise SpecError(
-            f"unknown location '{name}' (the world's locations: {have}, and home)", _locate(text, mission.source, name)
+            f"unknown location '{name}'{hint} (the world's locations: {have}, and home)", _locate(text, mission.source, name)
         )
     for name in sorted(regions - set(world.regions)):
         have = ", ".join(sorted(world.regions)) or "none"
-        raise SpecError(f"unknown region '{name}' (the world's regions: {have})", _locate(text, mission.source, name))
+        hint = _name_hint(name, world.regions, world.locations, f"a location: write at({name})")
+        raise SpecError(f"unknown region '{name}'{hint} (the world's regions: {have})", _locate(text, mission.source, name))
+
+
+def _name_hint(name: str, known: Iterable[str], other_kind: Iterable[str], as_other: str) -> str:
+    """A did-you-mean for a name the world lacks: one of its kind, or the same name of the other kind."""
+    if name in other_kind:
+        return f": '{name}' is {as_other}"
+    meant = closest(name, known)
+    return "" if meant is None else f"; did you mean '{meant}'?"
 
 
 def warnings_for(mission: ast.Mission) -> list[str]:

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import difflib
 import functools
 import math
+import re
+from collections.abc import Iterable
 from pathlib import Path
 
 from lark import Lark, Transformer_NonRecursive, v_args
@@ -34,7 +37,8 @@ def _parser() -> Lark:
     return Lark(grammar_text(), parser="lalr", propagate_positions=True, maybe_placeholders=False)
 
 
-# Human spellings of the grammar's terminals, for "expected ..." messages.
+# Human spellings of the grammar's terminals that are not one keyword, for "expected ..." messages.
+# Word keywords (PickUp, in, x, ...) are described by their word, read from the grammar.
 _TERMINAL_NAMES = {
     "INT": "an integer",
     "NUMBER": "a number",
@@ -45,21 +49,42 @@ _TERMINAL_NAMES = {
     "OR": "'|'",
     "AND": "'&'",
     "NOT": "'!'",
-    "UNTIL": "'U'",
-    "SINCE": "'S'",
     "NEXT": "'X'",
-    "PREV": "'Y'",
     "ALWAYS": "'G'",
     "EVENTUALLY": "'F'",
-    "LAST": "'Last'",
     "AXIS": "'x' or 'y'",
     "$END": "end of input",
 }
+_WORD_END = "(?![A-Za-z0-9_])"
+"""The lookahead the grammar's _WORD_END puts after every word keyword."""
+_FOREIGN_OPERATORS = {
+    "&&": "write & (or ∧, and)",
+    "||": "write | (or ∨, or)",
+    "==": "write = (one sign)",
+    "=>": "write -> (or →)",
+}
+"""Operators of other languages, with what this one spells instead."""
+_COMPARATOR_ASCII = {"≤": "<=", "≥": ">=", "≠": "!="}
+"""The mathematical spellings of comparisons; the tree (and so the formatter) keeps the ASCII ones."""
+_PLACE_HINT = "a place is named inside an atom: GoTo(name), at(name), in(region), DropOff[j, name]"
+
+
+@functools.cache
+def keywords() -> dict[str, tuple[str, ...]]:
+    """Each terminal of the grammar that is (or has) a word keyword, with its words."""
+    found = {}
+    for terminal in _parser().terminals:
+        pattern = terminal.pattern.value
+        if _WORD_END in pattern:
+            found[terminal.name] = tuple(re.findall(r"[A-Za-z]+", pattern.replace(_WORD_END, "")))
+    return found
 
 
 def _describe_terminal(name: str) -> str:
     if name in _TERMINAL_NAMES:
         return _TERMINAL_NAMES[name]
+    if name in keywords():
+        return " or ".join(f"'{word}'" for word in keywords()[name])
     try:
         pattern = _parser().get_terminal(name).pattern
     except KeyError:
@@ -68,12 +93,54 @@ def _describe_terminal(name: str) -> str:
 
 
 def _expected(names: set[str]) -> str:
+    if "_HOME" in names:  # where an atom may start, the list would be the whole language
+        return "a formula: an atom (GoTo(...), in(...), carrying[j], x <= 3, ...), '(' or an operator (!, F, G, X, ...)"
     described = sorted({_describe_terminal(n) for n in names if not n.startswith("__ANON")})
     if not described:
         return "a formula"
     if len(described) > 12:
-        return "a formula or term (" + ", ".join(described[:12]) + ", ...)"
+        return "a term (" + ", ".join(described[:12]) + ", ...)"
     return ", ".join(described)
+
+
+def closest(word: str, candidates: Iterable[str]) -> str | None:
+    """The candidate ``word`` most likely means: the same letters in another case first, then the most
+    similar spelling (ignoring case), else None (``word`` itself if it is one). Shared by every did-you-mean of the tool."""
+    options = sorted(set(candidates))
+    if word in options:
+        return word
+    same = [c for c in options if c.lower() == word.lower()]
+    if same:
+        return same[0]
+    lowered = {c.lower(): c for c in reversed(options) if len(c) > 1}
+    close = difflib.get_close_matches(word.lower(), list(lowered), n=1, cutoff=0.75)
+    return lowered[close[0]] if close else None
+
+
+def _did_you_mean(word: str, accepted: set[str]) -> str | None:
+    """The keyword allowed where ``word`` stands that it most likely means."""
+    return closest(word, (w for name in accepted for w in keywords().get(name, ())))
+
+
+def _unexpected_token(e: UnexpectedToken, text: str) -> tuple[str, int]:
+    """The message for a token the grammar does not allow where it stands, with a hint where one helps,
+    and how many characters before the token the problem starts."""
+    accepted = set(e.accepts or e.expected)
+    token = e.token
+    if token.type == "NAME":
+        word = str(token.value)
+        what = "unknown atom" if "_HOME" in accepted else "unexpected word"
+        meant = _did_you_mean(word, accepted)
+        if meant is not None:
+            return f"{what} {word!r}; did you mean {meant!r}?", 0
+        called = text[token.end_pos :].lstrip()[:1] in ("(", "[")  # a misspelt atom, not a bare place name
+        hint = f" ({_PLACE_HINT})" if what == "unknown atom" and not called else ""
+        return f"{what} {word!r}; expected {_expected(accepted)}{hint}", 0
+    for back in (1, 0):  # '&&' fails at its second '&', '=>' at its '='
+        pair = text[token.start_pos - back : token.start_pos - back + 2] if token.start_pos >= back else ""
+        if pair in _FOREIGN_OPERATORS:
+            return f"{pair!r} is not an operator of this language: {_FOREIGN_OPERATORS[pair]}", back
+    return f"unexpected {token.value!r}; expected {_expected(accepted)}", 0
 
 
 class _Location:
@@ -224,7 +291,7 @@ class _ToAst(Transformer_NonRecursive):
     def relation(self, meta, children):
         lhs, op, rhs = children
         self._representable(lhs - rhs, "difference of the two sides", meta)  # what the encoder and checker compute
-        return ast.Relation(lhs, str(op), rhs)
+        return ast.Relation(lhs, _COMPARATOR_ASCII.get(str(op), str(op)), rhs)
 
     # ---- linear terms
     def number(self, token):
@@ -318,11 +385,8 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
                 f"unexpected end of input; expected {_expected(set(e.accepts or e.expected))}",
                 where.at(last, len(where.lines[-1].rstrip()) + 1),
             ) from None
-        what = "unknown atom" if e.token.type == "NAME" else "unexpected"
-        raise SpecError(
-            f"{what} {e.token.value!r}; expected {_expected(set(e.accepts or e.expected))}",
-            where.at(e.line, e.column),
-        ) from None
+        message, back = _unexpected_token(e, text)
+        raise SpecError(message, where.at(e.line, e.column - back)) from None
     except UnexpectedInput as e:  # any other lexer or parser complaint
         raise SpecError(f"syntax error: {e}", where.at(getattr(e, "line", 1), getattr(e, "column", 1))) from None
     depth = _depth(tree)

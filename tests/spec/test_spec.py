@@ -212,3 +212,16 @@ def test_numbers_out_of_range_are_input_errors(text: str, message: str) -> None:
     # Regression (issue 14): these once ended as "internal error", or printed back as "inf * x + nan".
     with pytest.raises(SpecError, match=message):
         parse_formula(text)
+
+
+_MATH_SPELLINGS = (("<->", "↔"), ("->", "→"), ("<=", "≤"), (">=", "≥"), ("!=", "≠"), ("&", "∧"), ("|", "∨"))
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(_formulas)
+def test_mathematical_spellings_parse_to_the_same_tree(f: ast.Formula) -> None:
+    text = format_formula(f)
+    for ascii_op, math_op in _MATH_SPELLINGS:  # '<->' before '->', so each operator is replaced whole
+        text = text.replace(ascii_op, math_op)
+    assert parse_formula(text) == f, text
+    assert format_formula(parse_formula(text)) == format_formula(f)  # formatted back in ASCII
