@@ -131,7 +131,7 @@ def _reported() -> Iterator[None]:
 
 @app.command()
 def plan(
-    spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text)."),
+    spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text), or - for standard input."),
     world: Path = typer.Argument(..., help="World file (YAML)."),
     objective: str = typer.Option(
         "manhattan",
@@ -210,7 +210,7 @@ def plan(
         data = result.to_json(timing=not no_timing)
         _emit(render(format, data), output)
         if plot is not None:
-            render_plot(data, w, plot, title_extra=spec.name)
+            render_plot(data, w, plot, title_extra=Path(mission.source).name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
         if quiet:
             return
@@ -235,8 +235,11 @@ def plan(
 
 @app.command()
 def check(
-    spec: Path = typer.Argument(..., help="Mission file."),
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
     world: Path | None = typer.Argument(None, help="World file; when given, the names the mission uses are checked too."),
+    parens: bool = typer.Option(
+        False, "--parens", help="Print the formula fully parenthesised: every operator's operands grouped."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Parse and validate; print the normalised formula."""
@@ -244,12 +247,12 @@ def check(
 
     with _reported():
         mission, _ = _load(spec, world, quiet)
-        typer.echo(format_formula(mission.formula))
+        typer.echo(format_formula(mission.formula, parens=parens))
 
 
 @app.command()
 def verify(
-    spec: Path = typer.Argument(..., help="Mission file."),
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
     world: Path = typer.Argument(..., help="World file."),
     plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan as written by 'itmp plan --format json'."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),

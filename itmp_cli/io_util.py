@@ -53,6 +53,11 @@ def read_text(path: str | Path, what: str, error: type[InputError]) -> str:
         data = p.read_bytes()
     except OSError as e:
         raise error(f"cannot read {what}: {e.strerror}", SourceLocation(str(p), 0, 0)) from None
+    return decode_text(data, str(p), what, error)
+
+
+def decode_text(data: bytes, name: str, what: str, error: type[InputError]) -> str:
+    """The UTF-8 text of bytes read from ``name`` (a file or ``<stdin>``), as read_text decodes a file."""
     try:
         return data.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as e:
@@ -60,5 +65,5 @@ def read_text(path: str | Path, what: str, error: type[InputError]) -> str:
         line = before.count("\n") + 1
         column = len(before) - (before.rfind("\n") + 1) + 1
         raise error(
-            f"{what} is not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})", SourceLocation(str(p), line, column)
+            f"{what} is not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})", SourceLocation(name, line, column)
         ) from None

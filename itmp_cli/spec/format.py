@@ -112,5 +112,25 @@ def _format(f: ast.Formula, context: int) -> str:
     return f"({text})" if level < context else text
 
 
-def format_formula(f: ast.Formula) -> str:
-    return _format(f, _IFF)
+def _format_grouped(f: ast.Formula, top: bool) -> str:
+    """Every operator's operands in parentheses unless they are atoms other than relations, so the grouping
+    shows without knowing the precedence: ``G x <= 3000`` is ``G (x <= 3000)``."""
+    atom = _atom_text(f)
+    if atom is not None:
+        return f"({atom})" if isinstance(f, ast.Relation) and not top else atom
+    if isinstance(f, (ast.Always, ast.Eventually)):
+        op = "G" if isinstance(f, ast.Always) else "F"
+        text = f"{op}{_format_bound(f.bound)} {_format_grouped(f.arg, False)}"
+    elif isinstance(f, ast.Unary):
+        text = _UNARY_SPELLING[type(f)] + _format_grouped(f.arg, False)
+    elif isinstance(f, ast.Binary):
+        bound = _format_bound(getattr(f, "bound", None))
+        text = f"{_format_grouped(f.left, False)} {_BINARY[type(f)][0]}{bound} {_format_grouped(f.right, False)}"
+    else:
+        raise TypeError(f"cannot format {f!r}")
+    return text if top else f"({text})"
+
+
+def format_formula(f: ast.Formula, parens: bool = False) -> str:
+    """The canonical text; with ``parens``, every operator's operands grouped explicitly (``itmp check --parens``)."""
+    return _format_grouped(f, True) if parens else _format(f, _IFF)

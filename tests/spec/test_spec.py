@@ -225,3 +225,11 @@ def test_mathematical_spellings_parse_to_the_same_tree(f: ast.Formula) -> None:
         text = text.replace(ascii_op, math_op)
     assert parse_formula(text) == f, text
     assert format_formula(parse_formula(text)) == format_formula(f)  # formatted back in ASCII
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(_formulas)
+def test_fully_parenthesised_text_parses_to_the_same_tree(f: ast.Formula) -> None:
+    grouped = format_formula(f, parens=True)
+    assert parse_formula(grouped) == f, grouped
+    assert len(grouped) >= len(format_formula(f))
