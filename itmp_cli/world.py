@@ -61,7 +61,7 @@ class Interval(_Strict):
     def _from_pair(cls, value: Any) -> Any:
         if isinstance(value, (list, tuple)):
             if len(value) != 2:
-                raise ValueError(f"an interval is [lo, hi], got {len(value)} numbers")
+                raise ValueError(f"an interval is [lo, hi], got {len(value)} number{'' if len(value) == 1 else 's'}")
             return {"lo": value[0], "hi": value[1]}
         return value
 
@@ -123,7 +123,8 @@ class WorldObject(_Strict):
 
 
 class Obstacle(Rect):
-    name: str
+    name: str | None = None
+    """Optional: an obstacle without one is called by its place in the file, ``obstacle 3`` (from 1)."""
 
 
 class World(_Strict):
@@ -141,11 +142,15 @@ class World(_Strict):
             if o.id in seen_ids:
                 raise FieldProblem(("objects", i, "id"), f"duplicate object id {o.id}")
             seen_ids.add(o.id)
-        seen_names: set[str] = set()
-        for i, ob in enumerate(self.obstacles):
-            if ob.name in seen_names:
-                raise FieldProblem(("obstacles", i, "name"), f"duplicate obstacle name '{ob.name}'")
-            seen_names.add(ob.name)
+        first_with: dict[str, int] = {}
+        for i, key in enumerate(self.obstacle_keys()):
+            if key in first_with:
+                pair = (first_with[key], i)
+                unnamed = next((n for n in pair if self.obstacles[n].name is None), None)
+                note = "" if unnamed is None else f" (what unnamed obstacle {unnamed + 1} is called)"
+                named = i if unnamed is None else next(n for n in pair if n != unnamed)
+                raise FieldProblem(("obstacles", named, "name"), f"duplicate obstacle name '{key}'{note}")
+            first_with[key] = i
         if HOME in self.locations:
             raise FieldProblem(("locations", HOME), f"'{HOME}' is reserved for the robot's home; set robot.home instead")
         points = [(("robot", "start"), self.robot.start)]
@@ -154,11 +159,11 @@ class World(_Strict):
         for loc, p in points:
             if not self.workspace.contains(p):
                 raise FieldProblem(loc, f"{format_point(p)} lies outside the workspace")
-            for ob in self.obstacles:
-                if ob.inflated(self.robot.clearance).strictly_contains(p):
+            for key, rect in self.inflated_obstacles():
+                if rect.strictly_contains(p):
                     raise FieldProblem(
                         loc,
-                        f"{format_point(p)} lies inside obstacle '{ob.name}' inflated by the robot's clearance "
+                        f"{format_point(p)} lies inside {self.describe_obstacle(key)} inflated by the robot's clearance "
                         f"{self.robot.clearance:g}",
                     )
         return self
@@ -191,8 +196,17 @@ class World(_Strict):
             poses.append((heading, (target[0] - dx, target[1] - dy)))
         return poses
 
+    def obstacle_keys(self) -> list[str]:
+        """What each obstacle is called, in file order: its name, or ``obstacle i`` (from 1) without one."""
+        return [o.name if o.name is not None else f"obstacle {i}" for i, o in enumerate(self.obstacles, start=1)]
+
+    def describe_obstacle(self, key: str) -> str:
+        """An obstacle as messages name it: ``obstacle 'wall'`` by its name, ``obstacle 3`` without one."""
+        return f"obstacle '{key}'" if any(o.name == key for o in self.obstacles) else key
+
     def inflated_obstacles(self) -> list[tuple[str, Rect]]:
-        return [(o.name, o.inflated(self.robot.clearance)) for o in self.obstacles]
+        """(key, rectangle inflated by the clearance) per obstacle; the keys are unique (checked on loading)."""
+        return [(key, o.inflated(self.robot.clearance)) for key, o in zip(self.obstacle_keys(), self.obstacles)]
 
 
 def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
@@ -307,6 +321,137 @@ def _format_loc(loc: tuple[Any, ...]) -> str:
     return text or "(top level)"
 
 
+MAX_PROBLEMS = 20
+"""Most problems of one world file a message lists; it counts the rest."""
+
+
+class WorldProblems(WorldError):
+    """Every problem of a world file (up to MAX_PROBLEMS), each at its line; the first is the location."""
+
+    def __init__(self, path: str, problems: list[WorldError], more: int):
+        self.path, self.problems, self.more = path, problems, more
+        super().__init__(problems[0].message, problems[0].location)
+
+    def __str__(self) -> str:
+        if len(self.problems) == 1 and not self.more:
+            return str(self.problems[0])
+        count = len(self.problems) + self.more
+        lines = [f"{self.path}: {count} problems"]
+        lines += ["  " + str(p).replace("\n", "\n  ") for p in self.problems]
+        if self.more:
+            lines.append(f"  and {self.more} more")
+        return "\n".join(lines)
+
+
+_POLYGON_HINT = "polygon obstacles are not supported yet; give x: [lo, hi], y: [lo, hi], or split the shape into rectangles"
+_SHAPES = {
+    "Rect": "a rectangle {x: [lo, hi], y: [lo, hi]}",
+    "Interval": "an interval [lo, hi]",
+    "Robot": "the robot: {start: [x, y], size: ...}",
+    "WorldObject": "an object {id: ..., position: [x, y]}",
+    "Obstacle": "an obstacle {x: [lo, hi], y: [lo, hi]}",
+    "World": "a mapping with workspace, robot, objects, obstacles, ...",
+}
+"""What a mapping of each model looks like, for "expected ..." messages."""
+_LISTS = {
+    "objects": "a list of objects, each {id: ..., position: [x, y]}",
+    "obstacles": "a list of obstacles, each {x: [lo, hi], y: [lo, hi]}",
+    "approach": "a list of headings in degrees, such as [0, 90]",
+}
+"""Fields that are lists of something other than numbers of a point."""
+_MAPPINGS = {
+    "locations": "a mapping of names to points, such as {dock: [0, 0]}",
+    "regions": "a mapping of names to rectangles, such as {zone: {x: [0, 1], y: [0, 1]}}",
+}
+
+
+def _shown(value: Any) -> str:
+    """A value as the YAML file spells it."""
+    if isinstance(value, str):
+        return f"'{value}' (text in quotes)" if _is_number_text(value) else f"'{value}'"
+    if isinstance(value, (dict, list, tuple)):
+        return "a mapping" if isinstance(value, dict) else f"a list of {len(value)}"
+    return yaml.safe_dump(value, default_flow_style=True).removesuffix("\n...\n").strip()
+
+
+def _is_number_text(value: str) -> bool:
+    try:
+        float(value)
+    except ValueError:
+        return False
+    return True
+
+
+def _plain(err: dict[str, Any], loc: tuple[Any, ...]) -> tuple[tuple[Any, ...], str]:
+    """A pydantic error in the words of a world file: the field it concerns (a point's, not one of its
+    numbers'; a mapping's, for a key it lacks) and what is wrong."""
+    kind, ctx, value = err["type"], err.get("ctx") or {}, err.get("input")
+    field = next((p for p in reversed(loc) if isinstance(p, str)), "")
+    if kind == "missing" and loc and isinstance(loc[-1], int):  # a point with one number
+        return loc[:-1], f"expected a point [x, y], got {len(value)} number{'s' if len(value) != 1 else ''}"
+    if kind == "missing":
+        return loc[:-1], f"missing key '{loc[-1]}'"
+    if kind in ("too_long", "too_short") and field not in _LISTS:
+        return loc, f"expected a point [x, y], got {ctx.get('actual_length')} numbers"
+    if kind == "tuple_type":
+        return loc, f"expected {_LISTS.get(field, 'a point [x, y]')}, got {_shown(value)}"
+    if kind == "model_type":
+        return loc, f"expected {_SHAPES.get(ctx.get('class_name'), 'a mapping')}, got {_shown(value)}"
+    if kind == "dict_type":
+        return loc, f"expected {_MAPPINGS.get(field, 'a mapping')}, got {_shown(value)}"
+    if kind in ("float_type", "float_parsing"):
+        return loc, f"expected a number, got {_shown(value)}"
+    if kind in ("int_type", "int_parsing", "int_from_float"):
+        return loc, f"expected a whole number, got {_shown(value)}"
+    if kind == "finite_number":
+        return loc, f"expected a finite number, got {_shown(value)}"
+    if kind == "string_type":
+        return loc, f"expected a name, got {_shown(value)}"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        words = {"greater_than": "above", "greater_than_equal": "at least", "less_than": "below", "less_than_equal": "at most"}
+        limit = next(iter(ctx.values()))
+        return loc, f"must be {words[kind]} {limit:g}, got {_shown(value)}"
+    return loc, err["msg"].removeprefix("Value error, ")
+
+
+Problem = tuple[tuple[Any, ...], bool, tuple[Any, ...], str]
+"""(where the caret goes, whether at the key there rather than its value, the field named, the message)."""
+
+
+def _problems(e: ValidationError) -> list[Problem]:
+    """Every problem of a validation, with the consequences of an unknown key left out: a misspelt key
+    also makes the one it meant missing, a polygon leaves x and y missing. A missing key is shown at the
+    key of the mapping that lacks it."""
+    raw = []
+    for err in e.errors():
+        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+        problem = (err.get("ctx") or {}).get("error")
+        if isinstance(problem, FieldProblem):
+            loc = loc + problem.loc
+        raw.append((loc, err))
+    explained: set[tuple[Any, ...]] = set()
+    found = []
+    for loc, err in raw:
+        if err["type"] != "extra_forbidden":
+            continue
+        key, parent = str(loc[-1]), loc[:-1]
+        missing = [str(m[-1]) for m, x in raw if x["type"] == "missing" and m[:-1] == parent]
+        if key == "polygon":
+            explained.update(parent + (m,) for m in ("x", "y"))
+            found.append((loc, True, parent, _POLYGON_HINT))
+            continue
+        close = difflib.get_close_matches(key, missing, n=1) or difflib.get_close_matches(key, _KNOWN_KEYS, n=1)
+        if close and close[0] in missing:
+            explained.add(parent + (close[0],))
+        found.append((loc, True, parent, f"unknown key '{key}'" + (f" (did you mean '{close[0]}'?)" if close else "")))
+    for loc, err in raw:
+        if err["type"] != "extra_forbidden" and loc not in explained:
+            field, message = _plain(err, loc)
+            at_key = err["type"] == "missing" and bool(field) and not isinstance(loc[-1], int)
+            found.append((field, at_key, field, message))
+    return found
+
+
 def parse_world(text: str, path: str = "<world>") -> World:
     """Validate a world given as YAML text; raises WorldError naming the field and line."""
     lines = text.splitlines()
@@ -333,22 +478,14 @@ def parse_world(text: str, path: str = "<world>") -> World:
     try:
         return World.model_validate(data)
     except ValidationError as e:
-        # an unknown key first: a misspelt one also makes the field it meant "required"
-        err = next((x for x in e.errors() if x["type"] == "extra_forbidden"), e.errors()[0])
-        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
-        problem = (err.get("ctx") or {}).get("error")
-        if isinstance(problem, FieldProblem):
-            loc = loc + problem.loc
-        unknown_key = err["type"] == "extra_forbidden"
-        node = _node_at(root, loc, key=unknown_key)
+        problems = _problems(e)
+    located = []
+    for loc, at_key, label, message in problems:
+        node = _node_at(root, loc, key=at_key)
         location = where(node.start_mark) if node is not None else SourceLocation(path, 1, 1)
-        message = err["msg"].removeprefix("Value error, ")
-        if unknown_key:
-            close = difflib.get_close_matches(str(loc[-1]), _KNOWN_KEYS, n=1)
-            message = f"unknown key '{loc[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
-            loc = loc[:-1]
-        more = f" (and {e.error_count() - 1} more problem(s))" if e.error_count() > 1 else ""
-        raise WorldError(f"{_format_loc(loc)}: {message}{more}", location) from None
+        located.append(WorldError(f"{_format_loc(label)}: {message}", location))
+    located.sort(key=lambda error: (error.location.line, error.location.column))
+    raise WorldProblems(path, located[:MAX_PROBLEMS], max(0, len(located) - MAX_PROBLEMS)) from None
 
 
 def load_world(path: str | Path) -> World:

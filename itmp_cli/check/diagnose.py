@@ -70,7 +70,7 @@ def _unreachable(world: World, p: tuple[float, float]) -> str | None:
     obstacles = world.inflated_obstacles()
     for name, r in obstacles:
         if r.strictly_contains(p):
-            return f"inside obstacle '{name}' (inflated by the clearance {world.robot.clearance:g})"
+            return f"inside {world.describe_obstacle(name)} (inflated by the clearance {world.robot.clearance:g})"
     if manhattan_shortest_path(world.robot.start, p, world.workspace, [r for _, r in obstacles]) is None:
         return "walled off: no path from the start reaches it"
     return None

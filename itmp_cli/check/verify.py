@@ -265,7 +265,7 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
                         cur.k,
                         "collision",
                         f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
-                        f"to {format_point(cur.position)} crosses obstacle '{name}' inflated by "
+                        f"to {format_point(cur.position)} crosses {world.describe_obstacle(name)} inflated by "
                         f"the clearance {world.robot.clearance:g}",
                     )
                 )

@@ -174,12 +174,12 @@ def _draw_world(ax: Axes, world: World) -> None:
     clearance = format_number(world.robot.clearance)
     for i, (_, r) in enumerate(world.inflated_obstacles()):
         rect(r, f"obstacle + clearance {clearance}" if i == 0 else None, facecolor="#c4c4c4", edgecolor="none", zorder=1)
-    for i, ob in enumerate(world.obstacles):
+    for i, (ob, key) in enumerate(zip(world.obstacles, world.obstacle_keys())):
         rect(ob, "obstacle" if i == 0 else None, facecolor="#3d3d3d", edgecolor="none", zorder=2)
         ax.text(
             (ob.x.lo + ob.x.hi) / 2,
             (ob.y.lo + ob.y.hi) / 2,
-            ob.name,
+            key,
             color="white",
             fontsize=8,
             ha="center",

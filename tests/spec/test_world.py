@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from conftest import SEED_WORLD
 
@@ -53,9 +55,9 @@ def test_pose_offset_is_exact_on_the_axes() -> None:
         ("start: [-4000, -2000]", "start: [0, 2000]", 3, "robot.start: (0, 2000) lies inside obstacle 'wall'"),
         ("start: [-4000, -2000]", "start: [-6000, -2000]", 3, "robot.start: (-6000, -2000) lies outside the workspace"),
         ("home: [-4000, -2000]", "home: [9000, 0]", 5, "robot.home: (9000, 0) lies outside the workspace"),
-        ("[4000, -1000]", "[.nan, -1000]", 8, "objects[0].position[0]: Input should be a finite number"),
+        ("[4000, -1000]", "[.nan, -1000]", 8, "objects[0].position[0]: expected a finite number, got .nan"),
         ("[4000, -1000]", "[.inf, -1000]", 8, "finite number"),
-        ("size: 600", "size: -1", 6, "robot.size: Input should be greater than 0"),
+        ("size: 600", "size: -1", 6, "robot.size: must be above 0, got -1"),
         ("approach: [0]", "approach: []", 8, "at least one approach heading"),
         ("{dock: [-4000, 4000]}", "{dock: [-4000, 4000], dock: [0, 0]}", 11, "duplicate key 'dock'"),
         ("{dock: [-4000, 4000]}", "{home: [-4000, 4000]}", 11, "reserved for the robot's home"),
@@ -119,20 +121,20 @@ def test_yaml_that_once_broke_the_loader_is_a_world_error(extra: str, message: s
 @pytest.mark.parametrize(
     "robot, message",
     [
-        ("{start: [1, 1], size: true}", "robot.size: Input should be a valid number"),
-        ("{start: [1, 1], size: '600'}", "robot.size: Input should be a valid number"),
-        ("{start: [false, true], size: 1}", "robot.start[0]: Input should be a valid number"),
+        ("{start: [1, 1], size: true}", "robot.size: expected a number, got true"),
+        ("{start: [1, 1], size: '600'}", "robot.size: expected a number, got '600' (text in quotes)"),
+        ("{start: [false, true], size: 1}", "robot.start[0]: expected a number, got false"),
         ("{start: !!set {1, 2}, size: 1}", "a point is a list [x, y]; a set has no order"),
     ],
 )
 def test_numbers_are_numbers(robot: str, message: str) -> None:
     # Regression (issue 14, item 6): booleans and strings were read as numbers, a set as a point.
-    with pytest.raises(WorldError, match=message.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(WorldError, match=re.escape(message)):
         parse_world(f"workspace: {{x: [0, 10], y: [0, 10]}}\nrobot: {robot}\n")
 
 
 def test_an_object_id_is_an_integer_not_a_boolean() -> None:
-    with pytest.raises(WorldError, match="objects\\[0\\].id: Input should be a valid integer"):
+    with pytest.raises(WorldError, match="objects\\[0\\].id: expected a whole number, got true"):
         parse_world(
             "workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1}\nobjects: [{id: true, position: [3, 3]}]\n"
         )
