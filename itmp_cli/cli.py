@@ -254,11 +254,17 @@ def check(
 def verify(
     spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
     world: Path = typer.Argument(..., help="World file."),
-    plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan as written by 'itmp plan --format json'."),
+    plan_file: Path = typer.Argument(
+        ...,
+        metavar="PLAN.json",
+        help="A plan as written by 'itmp plan --format json', or a plain trace: only its waypoints (docs/output.md).",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
-    """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid)."""
-    from .check.verify import verify_plan
+    """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid), and
+    print what its waypoints give: horizon, objective values, task instants."""
+    from .check.verify import recomputed, verify_plan
+    from .spec import format_number
 
     with _reported():
         mission, w = _load(spec, world, quiet)
@@ -273,7 +279,14 @@ def verify(
         violations = verify_plan(mission.formula, w, data)
         if violations:
             raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
-        typer.echo(f"{plan_file}: valid")
+        derived = recomputed(mission.formula, w, data)
+        tasks = ", ".join(f"{t['task']} @ {t['k']}" for t in derived["tasks"]) or "none"
+        rows = [("horizon", str(derived["horizon"]))]
+        unit = {"waypoints": " (GoTo steps)"}
+        rows += [(kind, format_number(value) + unit.get(kind, "")) for kind, value in derived["objective"].items()]
+        typer.echo(
+            f"{plan_file}: valid\n" + "".join(f"{name:<10} {value}\n" for name, value in [*rows, ("tasks", tasks)]), nl=False
+        )
 
 
 @app.command()

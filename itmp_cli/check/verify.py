@@ -20,7 +20,9 @@ from ..world import HOME, World, normalise_heading, pose_offset
 TOLERANCE = 0.01
 PRIMITIVES = tuple(Primitive)
 OBJECTIVE_KINDS = tuple(Objective)
-WAYPOINT_KEYS = ("carrying", "k", "object", "objects", "primitive", "target", "theta", "x", "y")
+WAYPOINT_KEYS = ("k", "primitive", "theta", "x", "y")
+"""What every waypoint must give; ``object`` too for PickUp and DropOff. The rest (``carrying``, ``objects``,
+``target``) follows from the primitives and the world, and is checked where it is given (docs/output.md)."""
 
 XY = tuple[float, float]
 
@@ -67,10 +69,12 @@ class _State:
 @dataclass(frozen=True)
 class _Trace:
     states: tuple[_State, ...]
-    objective_kind: str
-    objective_value: float
+    objective_kind: str | None
+    """None for a plain trace without ``objective``: nothing reported, nothing to compare."""
     objective_values: dict[str, float]
     """Each criterion of a lexicographic objective (``kind`` a comma-separated sequence) and its value."""
+    claims: dict[str, Any]
+    """What the plan says about itself beyond its waypoints (horizon, bound, optimality), to hold against them."""
 
     @property
     def horizon(self) -> int:
@@ -98,7 +102,8 @@ def _pair(value: Any, k: int, what: str) -> XY:
     return (_number(value[0], k, what), _number(value[1], k, what))
 
 
-def _read_waypoint(raw: Any, k: int) -> _State:
+def _read_waypoint(raw: Any, k: int, before: _State | None, world: World) -> _State:
+    """Waypoint k as given; what it leaves out is what follows from the one before and its primitive."""
     if not isinstance(raw, dict):
         raise PlanFormatError(k, f"waypoint {k} is not a JSON object")
     missing = [key for key in WAYPOINT_KEYS if key not in raw]
@@ -111,39 +116,75 @@ def _read_waypoint(raw: Any, k: int) -> _State:
         raise PlanFormatError(k, f"waypoint {k}: unknown primitive {primitive!r} (one of {', '.join(PRIMITIVES)})")
     if (k == 0) != (primitive == Primitive.START):
         raise PlanFormatError(k, f"waypoint {k}: 'Start' is the primitive of waypoint 0 and of no other")
-    obj = _optional_id(raw["object"], k, f"waypoint {k}: object")
+    obj = _optional_id(raw.get("object"), k, f"waypoint {k}: object")
     if (obj is None) == (primitive in HANDLING):
         raise PlanFormatError(k, f"waypoint {k}: {primitive} {'needs' if obj is None else 'takes no'} object id")
-    objects = raw["objects"]
-    if not isinstance(objects, dict) or not all(
-        isinstance(i, str) and i.isascii() and i.isdigit() and len(i) <= 18 and str(int(i)) == i for i in objects
-    ):
-        raise PlanFormatError(k, f"waypoint {k}: objects must map object ids (digits, no leading zero) to [x, y]")
+    x, y = _number(raw["x"], k, f"waypoint {k}: x"), _number(raw["y"], k, f"waypoint {k}: y")
+    theta = _number(raw["theta"], k, f"waypoint {k}: theta")
+    if "carrying" in raw:
+        carrying = _optional_id(raw["carrying"], k, f"waypoint {k}: carrying")
+    else:
+        carrying = _carried_after(before, primitive, obj)
+    if "objects" in raw:
+        objects = raw["objects"]
+        if not isinstance(objects, dict) or not all(
+            isinstance(i, str) and i.isascii() and i.isdigit() and len(i) <= 18 and str(int(i)) == i for i in objects
+        ):
+            raise PlanFormatError(k, f"waypoint {k}: objects must map object ids (digits, no leading zero) to [x, y]")
+        positions = {int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()}
+    else:
+        front = _front_of(x, y, theta, world)
+        positions = {
+            o.id: front if carrying == o.id else (o.position if before is None else before.objects.get(o.id, o.position))
+            for o in world.objects
+        }
+    target = raw.get("target")
     return _State(
         k=k,
         primitive=primitive,
         object=obj,
-        target=None if raw["target"] is None else _pair(raw["target"], k, f"waypoint {k}: target"),
-        x=_number(raw["x"], k, f"waypoint {k}: x"),
-        y=_number(raw["y"], k, f"waypoint {k}: y"),
-        theta=_number(raw["theta"], k, f"waypoint {k}: theta"),
-        carrying=_optional_id(raw["carrying"], k, f"waypoint {k}: carrying"),
-        objects={int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()},
+        target=None if target is None else _pair(target, k, f"waypoint {k}: target"),
+        x=x,
+        y=y,
+        theta=theta,
+        carrying=carrying,
+        objects=positions,
     )
 
 
-def _read_trace(plan: Any) -> _Trace:
+def _carried_after(before: _State | None, primitive: str, obj: int | None) -> int | None:
+    """What the robot holds after a step, by the primitives' effects alone (the robot starts empty-handed)."""
+    if before is None or primitive == Primitive.DROPOFF:
+        return None
+    return obj if primitive == Primitive.PICKUP else before.carrying
+
+
+def _read_trace(plan: Any, world: World) -> _Trace:
     if not isinstance(plan, dict):
         raise PlanFormatError(-1, "the plan is not a JSON object")
-    missing = [key for key in ("horizon", "objective", "waypoints") if key not in plan]
-    if missing:
-        raise PlanFormatError(-1, f"the plan lacks {', '.join(missing)}")
-    horizon, waypoints, objective = plan["horizon"], plan["waypoints"], plan["objective"]
-    if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0:
+    if "waypoints" not in plan:
+        raise PlanFormatError(-1, "the plan lacks waypoints")
+    waypoints = plan["waypoints"]
+    if not isinstance(waypoints, list) or not waypoints:
+        raise PlanFormatError(-1, "waypoints must be a list of the states at instants 0..K")
+    horizon = plan.get("horizon")
+    if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0):
         raise PlanFormatError(-1, f"horizon must be a non-negative integer, got {horizon!r}")
-    if not isinstance(waypoints, list) or len(waypoints) != horizon + 1:
-        count = len(waypoints) if isinstance(waypoints, list) else "no list of"
-        raise PlanFormatError(-1, f"horizon {horizon} needs {horizon + 1} waypoints (0..{horizon}), got {count}")
+    kind, values = _read_objective(plan.get("objective"))
+    states: list[_State] = []
+    for k, raw in enumerate(waypoints):
+        states.append(_read_waypoint(raw, k, states[-1] if states else None, world))
+    claims = {key: plan[key] for key in ("horizon", "optimality", "status") if plan.get(key) is not None}
+    bound = plan["objective"].get("bound") if kind is not None else None
+    if bound is not None:
+        claims["bound"] = _number(bound, -1, "objective.bound")
+    return _Trace(tuple(states), kind, values, claims)
+
+
+def _read_objective(objective: Any) -> tuple[str | None, dict[str, float]]:
+    """The objective the plan reports, as (kind, value of each criterion), or (None, {}) when it reports none."""
+    if objective is None:
+        return None, {}
     kinds = str(objective.get("kind", "")).split(",") if isinstance(objective, dict) else []
     if not kinds or any(kind not in OBJECTIVE_KINDS for kind in kinds):
         names = " | ".join(OBJECTIVE_KINDS)
@@ -160,7 +201,7 @@ def _read_trace(plan: Any) -> _Trace:
         raise PlanFormatError(
             -1, f"objective.value must be the value of the first criterion, {format_number(values[kinds[0]])} in objective.values"
         )
-    return _Trace(tuple(_read_waypoint(raw, k) for k, raw in enumerate(waypoints)), objective["kind"], value, values)
+    return objective["kind"], values
 
 
 # --------------------------------------------------------------------------- comparisons within τ
@@ -181,8 +222,12 @@ def _heading_in(heading: float, allowed: tuple[float, ...]) -> bool:
 
 def _front(state: _State, world: World) -> XY:
     """The point the robot faces, where a carried or picked object sits."""
-    dx, dy = pose_offset(world.robot.size, state.theta)
-    return (state.x + dx, state.y + dy)
+    return _front_of(state.x, state.y, state.theta, world)
+
+
+def _front_of(x: float, y: float, theta: float, world: World) -> XY:
+    dx, dy = pose_offset(world.robot.size, theta)
+    return (x + dx, y + dy)
 
 
 def _deg(heading: float) -> str:
@@ -387,6 +432,43 @@ def _check_objective(trace: _Trace) -> list[Violation]:
                     f"the plan reports {kind} {format_number(reported)} but its waypoints give {format_number(round(actual, 3))}",
                 )
             )
+    return found
+
+
+def _check_claims(trace: _Trace) -> list[Violation]:
+    """What the plan says about itself (horizon, bound, optimality) must agree with its waypoints."""
+    found = []
+    claims, slack = trace.claims, TOLERANCE * (trace.horizon + 1)
+    if "horizon" in claims and claims["horizon"] != trace.horizon:
+        found.append(
+            Violation(
+                -1,
+                "claims",
+                f"the plan says horizon {claims['horizon']} but has {trace.horizon + 1} waypoints (0..{trace.horizon})",
+            )
+        )
+    if "bound" not in claims or trace.objective_kind is None:
+        return found
+    first = trace.objective_kind.split(",")[0]
+    actual, bound = _criterion(trace, first), claims["bound"]
+    if actual < bound - slack:
+        found.append(
+            Violation(
+                -1,
+                "claims",
+                f"the plan says no plan has {first} below {format_number(bound)}, but its own is "
+                f"{format_number(round(actual, 3))}",
+            )
+        )
+    elif claims.get("optimality") == "global" and actual > bound + slack:
+        found.append(
+            Violation(
+                -1,
+                "claims",
+                f"the plan says it is globally optimal, but its {first} {format_number(round(actual, 3))} is above "
+                f"its lower bound {format_number(bound)}",
+            )
+        )
     return found
 
 
@@ -606,7 +688,7 @@ def _blocking_problems(formula: ast.Formula, world: World, trace: _Trace) -> lis
 def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violation]:
     """Every way the plan breaks the world's rules or the mission, sorted; empty means the plan is valid."""
     try:
-        trace = _read_trace(plan)
+        trace = _read_trace(plan, world)
     except PlanFormatError as e:
         return [Violation(e.k, "format", str(e))]
     blocking = _blocking_problems(formula, world, trace)
@@ -621,6 +703,7 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
             *_check_objects(trace, world),
             *_check_spec(formula, trace, world),
             *_check_objective(trace),
+            *_check_claims(trace),
             *_check_task_list(formula, world, trace, plan.get("tasks")),
         ]
     )
@@ -645,7 +728,7 @@ def _tasks_on(formula: ast.Formula, trace: _Trace, world: World) -> list[tuple[i
 
 def _readable_trace(formula: ast.Formula, world: World, plan: dict) -> _Trace:
     """The plan's trace, or a ValueError saying why the mission cannot be evaluated on it."""
-    trace = _read_trace(plan)
+    trace = _read_trace(plan, world)
     blocking = _blocking_problems(formula, world, trace)
     if blocking:
         raise ValueError("; ".join(v.message for v in blocking))
@@ -662,3 +745,16 @@ def truth_values(formula: ast.Formula, world: World, plan: dict) -> list[bool]:
 def trace_tasks(formula: ast.Formula, world: World, plan: dict) -> list[tuple[int, str]]:
     """Each task atom of the mission with every instant at which it holds, for the plan's ``tasks`` list."""
     return _tasks_on(formula, _readable_trace(formula, world, plan), world)
+
+
+def recomputed(formula: ast.Formula, world: World, plan: dict) -> dict[str, Any]:
+    """What the checker derives from the waypoints alone: the horizon, every objective's value, and the tasks
+    with their instants (what ``itmp verify`` prints, so a plain trace gets them too)."""
+    trace = _readable_trace(formula, world, plan)
+    return {
+        "horizon": trace.horizon,
+        "objective": {
+            kind: round(_criterion(trace, kind), 3) for kind in (Objective.MANHATTAN, Objective.EUCLIDEAN, Objective.WAYPOINTS)
+        },
+        "tasks": [{"k": k, "task": task} for k, task in _tasks_on(formula, trace, world)],
+    }

@@ -259,9 +259,8 @@ def _set(key: str, value: Any) -> Callable[[dict[str, Any]], Any]:
 MALFORMED = {
     "not an object": lambda plan: [plan],
     "no waypoints": _drop("waypoints"),
-    "no horizon": _drop("horizon"),
-    "horizon mismatch": _set("horizon", 9),
     "horizon not an int": _set("horizon", "8"),
+    "no waypoint at all": _set("waypoints", []),
     "waypoints not a list": _set("waypoints", {"0": {}}),
     "unknown objective": _set("objective", {"kind": "fastest", "value": 1.0}),
     "objective without value": _set("objective", {"kind": "manhattan"}),
@@ -279,7 +278,9 @@ MALFORMED = {
     "object position not a pair": _edit_waypoint(1, "objects", {"1": [4000.0]}),
     "target not a pair": _edit_waypoint(1, "target", 3700.0),
     "waypoint not an object": lambda plan: {**plan, "waypoints": [plan["waypoints"][0], 7, *plan["waypoints"][2:]]},
-    "waypoint lacks a key": lambda plan: (plan["waypoints"][5].pop("carrying"), plan)[1],
+    "waypoint lacks a key": lambda plan: (plan["waypoints"][5].pop("x"), plan)[1],
+    "pickup lacks its object": lambda plan: (plan["waypoints"][2].pop("object"), plan)[1],
+    "bound is text": lambda plan: (plan["objective"].update(bound="42500"), plan)[1],
 }
 
 
