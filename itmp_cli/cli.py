@@ -133,7 +133,7 @@ def _reported() -> Iterator[None]:
 
 @app.command()
 def plan(
-    spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text)."),
+    spec: Path = typer.Argument(..., help="Mission file (CLTLB(D) text), or - for standard input."),
     world: Path = typer.Argument(..., help="World file (YAML)."),
     objective: str = typer.Option(
         "manhattan",
@@ -226,7 +226,7 @@ def plan(
         data = result.to_json(timing=not no_timing)
         _emit(render(format, data, w, frame or "map", units or "m"), output)
         if plot is not None:
-            render_plot(data, w, plot, title_extra=spec.name)
+            render_plot(data, w, plot, title_extra=Path(mission.source).name)
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
         if quiet:
             return
@@ -251,8 +251,11 @@ def plan(
 
 @app.command()
 def check(
-    spec: Path = typer.Argument(..., help="Mission file."),
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
     world: Path | None = typer.Argument(None, help="World file; when given, the names the mission uses are checked too."),
+    parens: bool = typer.Option(
+        False, "--parens", help="Print the formula fully parenthesised: every operator's operands grouped."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Parse and validate; print the normalised formula."""
@@ -260,18 +263,24 @@ def check(
 
     with _reported():
         mission, _ = _load(spec, world, quiet, foresee=True)
-        typer.echo(format_formula(mission.formula))
+        typer.echo(format_formula(mission.formula, parens=parens))
 
 
 @app.command()
 def verify(
-    spec: Path = typer.Argument(..., help="Mission file."),
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
     world: Path = typer.Argument(..., help="World file."),
-    plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan as written by 'itmp plan --format json'."),
+    plan_file: Path = typer.Argument(
+        ...,
+        metavar="PLAN.json",
+        help="A plan as written by 'itmp plan --format json', or a plain trace: only its waypoints (docs/output.md).",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
-    """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid)."""
-    from .check.verify import verify_plan
+    """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid), and
+    print what its waypoints give: horizon, objective values, task instants."""
+    from .check.verify import recomputed, verify_plan
+    from .spec import format_number
 
     with _reported():
         mission, w = _load(spec, world, quiet)
@@ -286,7 +295,14 @@ def verify(
         violations = verify_plan(mission.formula, w, data)
         if violations:
             raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
-        typer.echo(f"{plan_file}: valid")
+        derived = recomputed(mission.formula, w, data)
+        tasks = ", ".join(f"{t['task']} @ {t['k']}" for t in derived["tasks"]) or "none"
+        rows = [("horizon", str(derived["horizon"]))]
+        unit = {"waypoints": " (GoTo steps)"}
+        rows += [(kind, format_number(value) + unit.get(kind, "")) for kind, value in derived["objective"].items()]
+        typer.echo(
+            f"{plan_file}: valid\n" + "".join(f"{name:<10} {value}\n" for name, value in [*rows, ("tasks", tasks)]), nl=False
+        )
 
 
 @app.command("import-map")
