@@ -96,7 +96,7 @@ def _load(spec: Path, world_path: Path | None, quiet: bool, foresee: bool = Fals
         world = load_world(world_path)
         check_references(mission, world, mission.text)
     if not quiet:
-        for warning in warnings_for(mission, world if foresee else None):
+        for warning in warnings_for(mission, world, foresee):
             say(f"warning: {warning}")
     return mission, world
 
@@ -185,6 +185,9 @@ def plan(
         "--progress",
         help="A line per horizon on stderr (horizon, status, best value, bound, time) even when stderr is no terminal.",
     ),
+    margin: float | None = typer.Option(
+        None, min=0, help="Room kept beyond the robot's footprint from obstacles and walls, in world units (robot.margin)."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
@@ -211,6 +214,8 @@ def plan(
             _check_writable(target, option)  # before the solve, not after it
         started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
         mission, w = _load(spec, world, quiet)
+        if margin is not None:
+            w = w.with_margin(margin)
         request = Request(
             objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
         )

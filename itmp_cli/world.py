@@ -17,6 +17,10 @@ from .spec.format import format_point
 DEFAULT_APPROACH = (0.0, 90.0, 180.0, 270.0)
 HOME = "home"
 """Target name that always means the robot's home."""
+KEEP_OUT = "keep-out "
+"""Key prefix of a keep-out region among the obstacles (``keep-out z``); no obstacle may be called so."""
+WALL = "wall "
+"""Key prefix of the workspace's walls among the obstacles (``wall left``)."""
 
 
 class FieldProblem(ValueError):
@@ -91,17 +95,29 @@ class Rect(_Strict):
         return Rect(x=Interval(lo=self.x.lo - by, hi=self.x.hi + by), y=Interval(lo=self.y.lo - by, hi=self.y.hi + by))
 
 
+class Workspace(Rect):
+    walls: Annotated[bool, Field(strict=True)] = False
+    """The workspace's sides are walls: the whole footprint stays inside, not just the reference point."""
+
+
+class Region(Rect):
+    keep_out: Annotated[bool, Field(strict=True)] = False
+    """An obstacle for the path (inflated like one) that the mission may still name as a region."""
+
+
 class Robot(_Strict):
     name: str = "robot"
     start: Point2
     heading: Coordinate = 0.0
     home: Point2 | None = None
     size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
+    margin: Annotated[float, Field(strict=True, ge=0, allow_inf_nan=False)] = 0.0
+    """Room kept beyond the footprint from every obstacle and wall (not from the objects it handles)."""
 
     @property
     def clearance(self) -> float:
-        """Half the footprint's side: how far the reference point stays from obstacles."""
-        return self.size / 2
+        """How far the reference point stays from obstacles and walls: half the footprint's side, plus the margin."""
+        return self.size / 2 + self.margin
 
     @property
     def home_point(self) -> tuple[float, float]:
@@ -128,12 +144,12 @@ class Obstacle(Rect):
 
 
 class World(_Strict):
-    workspace: Rect
+    workspace: Workspace
     robot: Robot
     objects: tuple[WorldObject, ...] = ()
     obstacles: tuple[Obstacle, ...] = ()
     locations: dict[str, Point2] = {}
-    regions: dict[str, Rect] = {}
+    regions: dict[str, Region] = {}
 
     @model_validator(mode="after")
     def _consistent(self) -> World:
@@ -144,6 +160,8 @@ class World(_Strict):
             seen_ids.add(o.id)
         first_with: dict[str, int] = {}
         for i, key in enumerate(self.obstacle_keys()):
+            if key.startswith((KEEP_OUT, WALL)):
+                raise FieldProblem(("obstacles", i, "name"), f"an obstacle's name cannot begin with '{key.split()[0]} '")
             if key in first_with:
                 pair = (first_with[key], i)
                 unnamed = next((n for n in pair if self.obstacles[n].name is None), None)
@@ -201,12 +219,47 @@ class World(_Strict):
         return [o.name if o.name is not None else f"obstacle {i}" for i, o in enumerate(self.obstacles, start=1)]
 
     def describe_obstacle(self, key: str) -> str:
-        """An obstacle as messages name it: ``obstacle 'wall'`` by its name, ``obstacle 3`` without one."""
-        return f"obstacle '{key}'" if any(o.name == key for o in self.obstacles) else key
+        """An obstacle as messages name it: ``obstacle 'wall'`` by its name, ``obstacle 3`` without one,
+        ``keep-out region 'z'``, ``the workspace's left wall``."""
+        if any(o.name == key for o in self.obstacles):
+            return f"obstacle '{key}'"
+        if key.startswith(KEEP_OUT) and key[len(KEEP_OUT) :] in self.regions:
+            return f"keep-out region '{key[len(KEEP_OUT) :]}'"
+        if key.startswith(WALL):
+            return f"the workspace's {key[len(WALL) :]} wall"
+        return key
+
+    def blocking(self) -> list[tuple[str, Rect]]:
+        """What the robot's path keeps out of, uninflated: obstacles, keep-out regions, and the walls
+        (thin rectangles just outside the workspace, which its footprint then cannot cross)."""
+        found: list[tuple[str, Rect]] = list(zip(self.obstacle_keys(), self.obstacles))
+        found += [(KEEP_OUT + name, r) for name, r in sorted(self.regions.items()) if r.keep_out]
+        if self.workspace.walls:
+            ws, t = self.workspace, 1.0 + self.robot.clearance
+            span_x, span_y = Interval(lo=ws.x.lo - t, hi=ws.x.hi + t), Interval(lo=ws.y.lo - t, hi=ws.y.hi + t)
+            found += [
+                (WALL + "left", Rect(x=Interval(lo=ws.x.lo - t, hi=ws.x.lo), y=span_y)),
+                (WALL + "right", Rect(x=Interval(lo=ws.x.hi, hi=ws.x.hi + t), y=span_y)),
+                (WALL + "bottom", Rect(x=span_x, y=Interval(lo=ws.y.lo - t, hi=ws.y.lo))),
+                (WALL + "top", Rect(x=span_x, y=Interval(lo=ws.y.hi, hi=ws.y.hi + t))),
+            ]
+        return found
+
+    def with_margin(self, margin: float) -> World:
+        """The same world with the robot's margin set (``--margin``), validated again: a start that the
+        larger clearance puts inside an obstacle is an error here too."""
+        data = self.model_dump()
+        data["robot"]["margin"] = margin
+        try:
+            return World.model_validate(data)
+        except ValidationError as e:
+            detail = "; ".join(str((err.get("ctx") or {}).get("error") or err["msg"]) for err in e.errors())
+            raise WorldError(f"with --margin {margin:g}: {detail}") from None
 
     def inflated_obstacles(self) -> list[tuple[str, Rect]]:
-        """(key, rectangle inflated by the clearance) per obstacle; the keys are unique (checked on loading)."""
-        return [(key, o.inflated(self.robot.clearance)) for key, o in zip(self.obstacle_keys(), self.obstacles)]
+        """(key, rectangle inflated by the clearance) per thing the path keeps out of (``blocking``); the keys
+        are unique (checked on loading)."""
+        return [(key, r.inflated(self.robot.clearance)) for key, r in self.blocking()]
 
 
 def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
@@ -346,6 +399,8 @@ class WorldProblems(WorldError):
 _POLYGON_HINT = "polygon obstacles are not supported yet; give x: [lo, hi], y: [lo, hi], or split the shape into rectangles"
 _SHAPES = {
     "Rect": "a rectangle {x: [lo, hi], y: [lo, hi]}",
+    "Workspace": "a rectangle {x: [lo, hi], y: [lo, hi]}",
+    "Region": "a rectangle {x: [lo, hi], y: [lo, hi]}",
     "Interval": "an interval [lo, hi]",
     "Robot": "the robot: {start: [x, y], size: ...}",
     "WorldObject": "an object {id: ..., position: [x, y]}",

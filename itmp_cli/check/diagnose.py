@@ -52,9 +52,9 @@ def _name_hint(name: str, known: Iterable[str], other_kind: Iterable[str], as_ot
     return "" if meant is None else f"; did you mean '{meant}'?"
 
 
-def warnings_for(mission: ast.Mission, world: World | None = None) -> list[str]:
-    """Legal missions that are probably not what the user meant; with the world, also the parts that
-    cannot hold there (certain_failures), which would end in "no plan"."""
+def warnings_for(mission: ast.Mission, world: World | None = None, foresee: bool = False) -> list[str]:
+    """Legal missions that are probably not what the user meant; with ``foresee`` and the world, also
+    the parts that cannot hold there (certain_failures), which would end in "no plan"."""
     found = []
     if isinstance(mission.formula, ast.Task):
         text = format_formula(mission.formula)
@@ -62,7 +62,14 @@ def warnings_for(mission: ast.Mission, world: World | None = None) -> list[str]:
             f"{mission.source}: the mission is the bare task '{text}', which would have to hold at instant 0, "
             f"before any step; did you mean 'F {text}'?"
         )
-    elif world is not None:
+    kept_out = set() if world is None else {name for name, r in world.regions.items() if r.keep_out}
+    for region in sorted({n.arg.arg.region for n in mission.formula.walk() if _always_outside(n)} - kept_out):
+        found.append(
+            f"{mission.source}: 'G !in({region})' keeps the robot out of {region} at every instant, but a step may still "
+            f"cross it between two instants; to keep the whole path out, write 'G !through({region})' (or mark the "
+            "region keep_out: true in the world)"
+        )
+    if foresee and world is not None and not isinstance(mission.formula, ast.Task):
         fatal = certain_failures(mission, world)
         found.extend(f"{mission.source}: {reason}, so no plan exists" for reason in fatal)
         found.extend(f"{mission.source}: {r}" for r in _impossible_headings(mission, world).values() if r not in fatal)
@@ -108,6 +115,13 @@ def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
 
 SEARCHED_STEPS = 30
 """How many steps the fewest-steps search counts, to name the number a deadline misses."""
+
+
+def _always_outside(node: ast.Formula) -> bool:
+    """``G !in(r)``, unbounded: what a user writes to mean a keep-out region."""
+    return (
+        isinstance(node, ast.Always) and node.bound is None and isinstance(node.arg, ast.Not) and isinstance(node.arg.arg, ast.In)
+    )
 
 
 def certain_failures(mission: ast.Mission, world: World) -> list[str]:

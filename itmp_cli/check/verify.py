@@ -560,6 +560,10 @@ class _Evaluator:
                 return _close(s.position, self._point(target))
             case ast.Home():
                 return _close(s.position, self._point(HOME))
+            case ast.Through(region):  # the step into k meets the region's interior, shrunk by τ
+                rect = self.world.regions[region]
+                lo, hi = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE), (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
+                return k > 0 and _enters_open_box(self.states[k - 1].position, s.position, lo, hi)
             case ast.In(region):
                 rect = self.world.regions[region]
                 return all(

@@ -21,8 +21,8 @@ class StepIs(ast.Formula):
     obj: int | None = None
 
 
-def _rel(var: str, obj: int | None, op: str, value: float) -> ast.Relation:
-    term = ast.LinTerm.of({ast.Shifted(ast.StateVar(var, obj)): 1.0})
+def _rel(var: str, obj: int | None, op: str, value: float, shift: int = 0) -> ast.Relation:
+    term = ast.LinTerm.of({ast.Shifted(ast.StateVar(var, obj), (shift,) if shift else ()): 1.0})
     return ast.Relation(term, op, ast.LinTerm.constant(value))
 
 
@@ -48,6 +48,18 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
             return _at("x", "y", None, world.point(ast.place(target)))
         case ast.Home():
             return _at("x", "y", None, world.robot.home_point)
+        case ast.Through(name):
+            # Required false only (spec/parser.py): "not through" is then the side rule of the step
+            # against the region, which keeps the segment out of its interior (docs/semantics.md).
+            r = world.regions[name]
+            sides = [
+                ast.And(_rel("x", None, "<=", r.x.lo, shift=-1), _rel("x", None, "<=", r.x.lo)),
+                ast.And(_rel("x", None, ">=", r.x.hi, shift=-1), _rel("x", None, ">=", r.x.hi)),
+                ast.And(_rel("y", None, "<=", r.y.lo, shift=-1), _rel("y", None, "<=", r.y.lo)),
+                ast.And(_rel("y", None, ">=", r.y.hi, shift=-1), _rel("y", None, ">=", r.y.hi)),
+            ]
+            side_rule = ast.Or(ast.Or(sides[0], sides[1]), ast.Or(sides[2], sides[3]))
+            return ast.And(ast.Prev(ast.Const(True)), ast.Not(side_rule))
         case ast.In(name):
             r = world.regions[name]
             return ast.And(

@@ -193,6 +193,14 @@ class In(Formula):
     region: str
 
 
+@dataclass(frozen=True)
+class Through(Formula):
+    """The step that ends at the instant meets the region's interior (false at 0): a keep-out atom,
+    allowed only negated (``G !through(r)``), where the side rule encodes it soundly."""
+
+    region: str
+
+
 COMPARATORS = ("<", "<=", "=", "!=", ">=", ">")
 
 
@@ -312,6 +320,6 @@ class Mission:
             target = getattr(node, "target", None)
             if isinstance(target, str):
                 locations.add(target)
-            if isinstance(node, In):
+            if isinstance(node, (In, Through)):
                 regions.add(node.region)
         return locations, regions

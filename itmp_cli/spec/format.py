@@ -73,6 +73,8 @@ def _atom_text(f: ast.Formula) -> str | None:
             return "home"
         case ast.In(region):
             return f"in({region})"
+        case ast.Through(region):
+            return f"through({region})"
         case ast.Relation(lhs, op, rhs):
             return f"{format_term(lhs)} {op} {format_term(rhs)}"
     return None

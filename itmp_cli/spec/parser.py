@@ -280,6 +280,9 @@ class _ToAst(Transformer_NonRecursive):
     def inside(self, name):
         return ast.In(str(name))
 
+    def through(self, name):
+        return ast.Through(str(name))
+
     def point(self, x, y):
         return ast.Point(x, y)
 
@@ -398,13 +401,52 @@ def parse_formula(text: str, path: str = "<spec>") -> ast.Formula:
             SourceLocation(path, 1, 1),  # the whole formula: no line to quote
         )
     try:
-        return _ToAst(where).transform(tree)
+        formula = _ToAst(where).transform(tree)
     except VisitError as e:
         if isinstance(e.orig_exc, SpecError):
             raise e.orig_exc from None
         raise
     except RecursionError:
         raise SpecError("the formula is nested too deeply", where.at(1, 1)) from None
+    _only_negated_through(formula, where)
+    return formula
+
+
+def _only_negated_through(formula: ast.Formula, where: _Location) -> None:
+    """``through(r)`` may only be required false: the side rule encodes "the step keeps out of r"
+    soundly, but no linear rows say "the segment meets r" (docs/semantics.md, "Keep-out")."""
+    stack, seen = [(formula, True)], set()
+    while stack:
+        node, positive = stack.pop()
+        if (node, positive) in seen:
+            continue
+        seen.add((node, positive))
+        match node:
+            case ast.Through(region) if positive:
+                line, column = _first_word(where, "through")
+                raise SpecError(
+                    f"through({region}) can only be required false, as in 'G !through({region})' (keep every step out "
+                    f"of {region}); to visit {region}, write 'F in({region})'",
+                    where.at(line, column),
+                )
+            case ast.Not(arg):
+                stack.append((arg, not positive))
+            case ast.Implies(left, right):
+                stack += [(left, not positive), (right, positive)]
+            case ast.Iff(left, right):  # both polarities: a through below it would be required true somewhere
+                stack += [(left, True), (left, False), (right, True), (right, False)]
+            case ast.Unary(arg):
+                stack.append((arg, positive))
+            case ast.Binary(left, right):
+                stack += [(left, positive), (right, positive)]
+
+
+def _first_word(where: _Location, word: str) -> tuple[int, int]:
+    for number, line in enumerate(where.lines, start=1):
+        column = line.split("#", 1)[0].find(word)
+        if column >= 0:
+            return number, column + 1
+    return 1, 1
 
 
 def _depth(tree) -> int:
