@@ -128,6 +128,16 @@ class WorldObject(_Strict):
     id: Annotated[int, Field(strict=True, ge=0)]
     position: Point2
     approach: tuple[Coordinate, ...] = DEFAULT_APPROACH
+    size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)] | None = None
+    """Side of the object's square footprint; the robot then holds it with its front touching the object's side."""
+    blocks: Annotated[bool, Field(strict=True)] = False
+    """Not carried, the object is an obstacle of its footprint where it lies (needs a size)."""
+
+    @model_validator(mode="after")
+    def _sized_if_blocking(self) -> WorldObject:
+        if self.blocks and self.size is None:
+            raise FieldProblem(("blocks",), "an object that blocks needs a size: the side of its square footprint")
+        return self
 
     @field_validator("approach")
     @classmethod
@@ -174,6 +184,9 @@ class World(_Strict):
         points = [(("robot", "start"), self.robot.start)]
         if self.robot.home is not None:
             points.append((("robot", "home"), self.robot.home))
+        for i, o in enumerate(self.objects):
+            if o.blocks and self.body_box(o.id, o.position).strictly_contains(self.robot.start):
+                raise FieldProblem(("objects", i, "position"), f"object {o.id} blocks and lies under the robot's start")
         for loc, p in points:
             if not self.workspace.contains(p):
                 raise FieldProblem(loc, f"{format_point(p)} lies outside the workspace")
@@ -206,11 +219,16 @@ class World(_Strict):
             return self.robot.home_point if target == HOME else self.locations[target]
         return target
 
+    def front_offset(self, obj_id: int, heading: float) -> tuple[float, float]:
+        """Where the robot holds object ``obj_id``, from its reference point: half its side ahead, plus half
+        the object's side when the object has a size (the robot's front touches the object)."""
+        return pose_offset(self.robot.size + (self.object(obj_id).size or 0.0), heading)
+
     def poses_in_front(self, obj_id: int, target: tuple[float, float]) -> list[tuple[float, tuple[float, float]]]:
         """(heading, reference point) of each pose facing ``target`` from one of the object's approach headings."""
         poses = []
         for heading in self.object(obj_id).approach:
-            dx, dy = pose_offset(self.robot.size, heading)
+            dx, dy = self.front_offset(obj_id, heading)
             poses.append((heading, (target[0] - dx, target[1] - dy)))
         return poses
 
@@ -244,6 +262,12 @@ class World(_Strict):
                 (WALL + "top", Rect(x=span_x, y=Interval(lo=ws.y.hi, hi=ws.y.hi + t))),
             ]
         return found
+
+    def body_box(self, obj_id: int, at: tuple[float, float]) -> Rect:
+        """The square the reference point keeps out of for a blocking object lying at ``at``: its footprint
+        grown by half the robot's side (the margin is for obstacles and walls: objects are handled)."""
+        half = (self.object(obj_id).size or 0.0) / 2 + self.robot.size / 2
+        return Rect(x=Interval(lo=at[0] - half, hi=at[0] + half), y=Interval(lo=at[1] - half, hi=at[1] + half))
 
     def with_margin(self, margin: float) -> World:
         """The same world with the robot's margin set (``--margin``), validated again: a start that the

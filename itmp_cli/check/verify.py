@@ -133,9 +133,10 @@ def _read_waypoint(raw: Any, k: int, before: _State | None, world: World) -> _St
             raise PlanFormatError(k, f"waypoint {k}: objects must map object ids (digits, no leading zero) to [x, y]")
         positions = {int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()}
     else:
-        front = _front_of(x, y, theta, world)
         positions = {
-            o.id: front if carrying == o.id else (o.position if before is None else before.objects.get(o.id, o.position))
+            o.id: _front_of(x, y, theta, world, o.id)
+            if carrying == o.id
+            else (o.position if before is None else before.objects.get(o.id, o.position))
             for o in world.objects
         }
     target = raw.get("target")
@@ -220,13 +221,13 @@ def _heading_in(heading: float, allowed: tuple[float, ...]) -> bool:
     return any(_same_heading(heading, h) for h in allowed)
 
 
-def _front(state: _State, world: World) -> XY:
-    """The point the robot faces, where a carried or picked object sits."""
-    return _front_of(state.x, state.y, state.theta, world)
+def _front(state: _State, world: World, obj: int) -> XY:
+    """Where the robot holds object ``obj``: half its side ahead, plus half the object's if it has a size."""
+    return _front_of(state.x, state.y, state.theta, world, obj)
 
 
-def _front_of(x: float, y: float, theta: float, world: World) -> XY:
-    dx, dy = pose_offset(world.robot.size, theta)
+def _front_of(x: float, y: float, theta: float, world: World, obj: int) -> XY:
+    dx, dy = pose_offset(world.robot.size + (world.object(obj).size or 0.0), theta)
     return (x + dx, y + dy)
 
 
@@ -314,6 +315,19 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
                         f"the clearance {world.robot.clearance:g}",
                     )
                 )
+        for o in world.objects:
+            if not o.blocks or o.id in (prev.carrying, cur.carrying) or o.id not in cur.objects:
+                continue
+            (ox, oy), half = cur.objects[o.id], (o.size or 0.0) / 2 + world.robot.size / 2 - TOLERANCE
+            if _enters_open_box(prev.position, cur.position, (ox - half, oy - half), (ox + half, oy + half)):
+                found.append(
+                    Violation(
+                        cur.k,
+                        "collision",
+                        f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
+                        f"to {format_point(cur.position)} runs into object {o.id}, which blocks, at {format_point((ox, oy))}",
+                    )
+                )
     return found
 
 
@@ -349,9 +363,9 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     if cur.primitive == Primitive.PICKUP:
         if prev.carrying is not None:
             problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
-        if not _close(_front(prev, world), prev.objects[j]):
+        if not _close(_front(prev, world, j), prev.objects[j]):
             problems.append(
-                f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world))} "
+                f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world, j))} "
                 f"but the object is at {format_point(prev.objects[j])}"
             )
         if cur.carrying != j:
@@ -383,13 +397,13 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
     """A carried object sits in front of the robot; any other object stays where it is."""
     found: list[Violation] = []
     for s in trace.states:
-        if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world)):
+        if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world, s.carrying)):
             found.append(
                 Violation(
                     s.k,
                     "object",
                     f"object {s.carrying} is carried at k={s.k}, so it must be at "
-                    f"{format_point(_front(s, world))}, but it is at "
+                    f"{format_point(_front(s, world, s.carrying))}, but it is at "
                     f"{format_point(s.objects[s.carrying])}",
                 )
             )

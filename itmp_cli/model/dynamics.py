@@ -7,7 +7,7 @@ One method per part: the pose (position and heading), the primitive of each step
 from __future__ import annotations
 
 from ..plan import Primitive
-from ..world import World, normalise_heading, pose_offset
+from ..world import World, normalise_heading
 from .core import LinExpr, Literal, Model, Var, eq, le
 
 
@@ -73,9 +73,9 @@ class State:
         m, w, K = self.model, self.world, self.K
         ws, c = w.workspace, w.robot.clearance
         self.carry = {j: [m.binary(f"carry_{j}_{k}") for k in range(K + 1)] for j in self.objects}
-        offsets = [pose_offset(w.robot.size, t) for t in self.headings]
         for j in self.objects:
             o = w.object(j)
+            offsets = [w.front_offset(j, t) for t in self.headings]
             px, py = o.position
             self.ox[j] = [m.var(f"obj_{j}_x_{k}", min(ws.x.lo - c, px), max(ws.x.hi + c, px)) for k in range(K + 1)]
             self.oy[j] = [m.var(f"obj_{j}_y_{k}", min(ws.y.lo - c, py), max(ws.y.hi + c, py)) for k in range(K + 1)]

@@ -38,6 +38,7 @@ class Encoding:
         self.auxiliaries = Auxiliaries()
         self.state = State(self.model, world, horizon, objects).build()
         self.obstacle_rows = Obstacles(self.model, world, self.state, self.auxiliaries)
+        self.obstacle_rows.add_moving()
         if formulation != "tight":
             self.obstacle_rows.add_all()
         self.motion: LinExpr = manhattan(self.model, self.state, self.auxiliaries)

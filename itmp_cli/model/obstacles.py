@@ -9,7 +9,7 @@ from __future__ import annotations
 from ..oracle.geometry import side_rule_holds
 from ..world import Rect, World
 from .auxiliaries import Auxiliaries
-from .core import Literal, Model, Var, ge, le
+from .core import LinExpr, Literal, Model, Var, ge, le
 from .dynamics import State
 
 
@@ -19,6 +19,10 @@ class Obstacles:
     def __init__(self, model: Model, world: World, state: State, auxiliaries: Auxiliaries):
         self.model, self.world, self.state, self.auxiliaries = model, world, state, auxiliaries
         self.rects: dict[str, Rect] = dict(world.inflated_obstacles())
+        # A blocking object the mission never names never moves: an obstacle like the others.
+        for obj in world.objects:
+            if obj.blocks and obj.id not in state.objects:
+                self.rects[f"object {obj.id}"] = world.body_box(obj.id, obj.position)
         self.active: set[str] = set()
         """Obstacles whose side-rule rows are in the model."""
 
@@ -52,6 +56,37 @@ class Obstacles:
                 sides.append((b, ends))
             m.clause(Literal(b) for b, _ in sides)
             self.auxiliaries.sides.append(sides)
+
+    def add_moving(self) -> None:
+        """Blocking objects the mission handles: every step during which one is not carried keeps the side
+        rule against its body box where it lies, which moves with the object's variables. All steps, at once:
+        objects are few, and the lazy loop only knows fixed rectangles."""
+        m, st = self.model, self.state
+        for j in st.objects:
+            o = self.world.object(j)
+            if not o.blocks:
+                continue
+            half = (o.size or 0.0) / 2 + self.world.robot.size / 2
+            for s in range(1, st.K + 1):
+                ox, oy = st.ox[j][s], st.oy[j][s]
+                sides = []
+                for side, (coords, centre, below) in {
+                    "left": (st.x, ox, True),
+                    "right": (st.x, ox, False),
+                    "below": (st.y, oy, True),
+                    "above": (st.y, oy, False),
+                }.items():
+                    ends = [le(coords[t], centre - half) if below else ge(coords[t], centre + half) for t in (s - 1, s)]
+                    b = m.binary(f"clear_{j}_{side}_{s}")
+                    for c in ends:
+                        m.implies(Literal(b), c)
+                    sides.append((b, ends))
+                held = ge(LinExpr.build([(st.carry[j][s - 1], 1.0), (st.carry[j][s], 1.0)]), 1)  # or carried: no box
+                excused = m.binary(f"held_{j}_{s}")
+                m.implies(Literal(excused), held)
+                sides.append((excused, [held]))
+                m.clause(Literal(b) for b, _ in sides)
+                self.auxiliaries.sides.append(sides)
 
     def add_all(self) -> None:
         for name in self.rects:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from ..check.verify import verify_plan
 from ..plan import Objective, Primitive, Waypoint
 from ..spec import ast
-from ..world import World, normalise_heading, pose_offset
+from ..world import World, normalise_heading
 from .bounds import Stage, chain_stages
 from .geometry import Pt, fewest_step_chain
 
@@ -42,7 +42,7 @@ class _Trace:
     def step(self, primitive: str, pose: Pt, heading: float, carrying: int | None, obj: int | None = None) -> None:
         objects = dict(self.last.objects)
         if carrying is not None:
-            dx, dy = pose_offset(self.world.robot.size, heading)
+            dx, dy = self.world.front_offset(carrying, heading)
             objects[carrying] = (pose[0] + dx, pose[1] + dy)
         target = pose if primitive == Primitive.GOTO else (objects[obj] if obj is not None else None)
         self.points.append(Waypoint(len(self.points), primitive, pose[0], pose[1], heading, carrying, objects, obj, target))
