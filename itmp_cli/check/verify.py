@@ -606,10 +606,11 @@ class _Evaluator:
                 return all(holds(arg, i) for i in self._window(k, bound))
             case ast.Eventually(arg, bound):
                 return any(holds(arg, i) for i in self._window(k, bound))
-            case ast.Until(ast.Task() as task, right, bound):
-                return any(
-                    holds(task, i) and any(holds(right, j) for j in self._after(i, bound)) for i in range(k, self.last + 1)
-                )
+            case ast.Until(ast.Task() as task, right, None):
+                return any(holds(task, i) and any(holds(right, j) for j in self._after(i, None)) for i in range(k, self.last + 1))
+            case ast.Until(ast.Task() as task, right, bound):  # the window counts from the first time the task is done
+                first = next((i for i in range(k, self.last + 1) if holds(task, i)), None)
+                return first is not None and any(holds(right, j) for j in self._after(first, bound))
             case ast.Until(left, right, bound):
                 return any(holds(right, i) and all(holds(left, j) for j in range(k, i)) for i in self._window(k, bound))
             case ast.Since(left, right, bound):

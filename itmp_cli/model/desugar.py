@@ -66,9 +66,12 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
                 ast.And(_rel("x", None, ">=", r.x.lo), _rel("x", None, "<=", r.x.hi)),
                 ast.And(_rel("y", None, ">=", r.y.lo), _rel("y", None, "<=", r.y.hi)),
             )
+        case ast.Until(left, right, None) if isinstance(left, ast.Task):
+            return ast.Eventually(ast.And(d(left), ast.Next(ast.Eventually(d(right)))))
         case ast.Until(left, right, bound) if isinstance(left, ast.Task):
-            later = ast.Next(ast.Eventually(d(right))) if bound is None else ast.Eventually(d(right), bound)
-            return ast.Eventually(ast.And(d(left), later))
+            # The window counts from the first time the task is done: not it until it, and then right within.
+            task = d(left)
+            return ast.Until(ast.Not(task), ast.And(task, ast.Eventually(d(right), bound)))
         case ast.Implies(a, b):
             return ast.Or(ast.Not(d(a)), d(b))
         case ast.Iff(a, b):
