@@ -21,6 +21,7 @@ from .lazy import Solving, interrupted_at
 from .prior import Prior, compute_prior
 from .request import DEFAULT_MAX_HORIZON, Request
 from .search import search
+from .tidy import tidy_plan
 
 
 class Planner:
@@ -106,6 +107,7 @@ class Planner:
             values=dict(zip(self.kinds, found.scores)),
             refinement=None if found.euclidean is None else {k: found.euclidean[k] for k in ("gap", "rounds")},
         )
+        plan.waypoints = tidy_plan(plan, self.mission.formula, self.world)
         plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
         violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
         if violations:

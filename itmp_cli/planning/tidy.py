@@ -1,0 +1,149 @@
+"""The plan as read back, tidied where the objective is indifferent (docs/output.md, "Tidy plans").
+
+A solver returns one optimum of many: a GoTo may end at any heading when nothing asks for one, and
+Z3's arithmetic returns an interior point of an optimal face (x = 3699.75 on a leg where any x in
+[3250, 3700] is as short) where a simplex returns a vertex. Two passes pick the plainer optimum:
+
+- steady headings: each GoTo keeps the heading it started with, unless the plan needs the turn
+  (an approach heading at a PickUp or DropOff, a ``theta`` relation of the mission);
+- integral coordinates: where every number of the world and the mission is an integer, each pose is
+  rounded to the integer grid.
+
+Every change is kept only if the independent checker accepts the whole plan and each criterion of
+the objective keeps its value, so tidying never costs validity or optimality; what it cannot change
+safely it leaves as the solver gave it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterator
+from dataclasses import replace
+from typing import Any
+
+from ..check.verify import verify_plan
+from ..plan import Objective, Plan, Primitive, Waypoint
+from ..spec import ast
+from ..world import World, pose_offset
+
+SAME_VALUE = 1e-6
+"""Relative change of a criterion that still counts as the same value (as the horizon search's)."""
+
+
+def tidy_plan(plan: Plan, formula: ast.Formula, world: World) -> list[Waypoint]:
+    """The plan's waypoints with steady headings and, where the data are integral, integral poses."""
+    tidier = _Tidier(plan, formula, world)
+    if not tidier.valid(plan.waypoints):
+        return plan.waypoints  # the planner reports the failure on the plan as the solver gave it
+    points = tidier.steady_headings(plan.waypoints)
+    if integral_data(world, formula):
+        points = tidier.integral_poses(points)
+    return points
+
+
+def integral_data(world: World, formula: ast.Formula) -> bool:
+    """Every number of the world (with the offsets of the poses in front of objects) and of the mission is an integer."""
+    offsets = [c for h in world.headings() for c in pose_offset(world.robot.size, h)]
+    return all(float(v).is_integer() for v in [*_numbers(world.model_dump()), *offsets, *_numbers(formula)])
+
+
+def _numbers(value: Any) -> Iterator[float]:
+    """The numbers inside a world dump or a formula tree (bools and strings are not numbers)."""
+    if isinstance(value, bool) or isinstance(value, str) or value is None:
+        return
+    if isinstance(value, int | float):
+        yield value
+    elif isinstance(value, dict):
+        for item in value.values():
+            yield from _numbers(item)
+    elif isinstance(value, list | tuple | set | frozenset):
+        for item in value:
+            yield from _numbers(item)
+    elif dataclasses.is_dataclass(value):
+        for f in dataclasses.fields(value):
+            yield from _numbers(getattr(value, f.name))
+
+
+def _runs(points: list[Waypoint]) -> list[range]:
+    """The instants sharing one pose: a GoTo step (or the start) and the non-moving steps after it."""
+    starts = [0] + [w.k for w in points[1:] if w.primitive == Primitive.GOTO]
+    return [range(a, b) for a, b in zip(starts, starts[1:] + [len(points)])]
+
+
+def criteria(points: list[Waypoint]) -> dict[str, float]:
+    """Each objective criterion of a trace, as the checker computes it."""
+    steps = list(zip(points, points[1:]))
+    return {
+        Objective.MANHATTAN: math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps),
+        Objective.EUCLIDEAN: math.fsum(math.hypot(b.x - a.x, b.y - a.y) for a, b in steps),
+        Objective.WAYPOINTS: float(sum(w.primitive == Primitive.GOTO for w in points[1:])),
+        Objective.FEASIBLE: 0.0,
+    }
+
+
+class _Tidier:
+    """The plan being tidied, and the test every change must pass."""
+
+    def __init__(self, plan: Plan, formula: ast.Formula, world: World):
+        self.plan, self.formula, self.world = plan, formula, world
+        before = criteria(plan.waypoints)
+        self.kept = {kind: before[kind] for kind in plan.values}
+        """The criteria of the objective, at the values they must keep."""
+
+    def valid(self, points: list[Waypoint]) -> bool:
+        """The checker accepts the plan with these waypoints, and the objective keeps its values."""
+        now = criteria(points)
+        if any(abs(now[kind] - value) > SAME_VALUE * max(1.0, abs(value)) for kind, value in self.kept.items()):
+            return False
+        data = replace(self.plan, waypoints=points).to_json(timing=False)
+        del data["tasks"]  # found from the tidied trace afterwards
+        return not verify_plan(self.formula, self.world, data)
+
+    def steady_headings(self, points: list[Waypoint]) -> list[Waypoint]:
+        """Each GoTo keeps the heading before it where the plan stays valid, first to last."""
+        for run in _runs(points)[1:]:
+            before = points[run.start - 1].theta
+            if points[run.start].theta == before:
+                continue
+            candidate = self.moved(points, {k: (points[k].x, points[k].y, before) for k in run})
+            if self.valid(candidate):
+                points = candidate
+        return points
+
+    def integral_poses(self, points: list[Waypoint]) -> list[Waypoint]:
+        """Every pose rounded to the integer grid if that plan is valid, else each pose that can be, one by one."""
+        off = [w.k for w in points if not (float(w.x).is_integer() and float(w.y).is_integer())]
+        if not off:
+            return points
+        candidate = self.moved(points, {k: (round(points[k].x), round(points[k].y), points[k].theta) for k in off})
+        if self.valid(candidate):
+            return candidate
+        for run in _runs(points):
+            if not any(k in off for k in run):
+                continue
+            candidate = self.moved(points, {k: (round(points[k].x), round(points[k].y), points[k].theta) for k in run})
+            if self.valid(candidate):
+                points = candidate
+        return points
+
+    def moved(self, points: list[Waypoint], poses: dict[int, tuple[float, float, float]]) -> list[Waypoint]:
+        """The trace with new poses (x, y, θ) at some instants; objects and targets follow as the primitives say:
+        a carried object sits in front of the robot, any other lies where it was."""
+        size = self.world.robot.size
+        out: list[Waypoint] = []
+        for w in points:
+            x, y, theta = poses.get(w.k, (w.x, w.y, w.theta))
+            objects = dict(w.objects)
+            if out:
+                objects = dict(out[-1].objects)
+                if w.carrying is not None:
+                    dx, dy = pose_offset(size, theta)
+                    objects[w.carrying] = (x + dx, y + dy)
+            target = w.target
+            if w.primitive == Primitive.GOTO:
+                target = (x, y)
+            elif w.object is not None:
+                target = objects[w.object]
+            out.append(replace(w, x=float(x), y=float(y), theta=theta, objects=objects, target=target))
+        return out
