@@ -30,13 +30,32 @@ def _objective(objective: dict[str, Any]) -> str:
     return text
 
 
-def _optimality(plan: dict[str, Any]) -> str:
-    bound = plan["objective"].get("bound")
+MEETS = 1e-6
+"""Relative slack within which a plan's value meets its lower bound (as the planner's)."""
+
+
+def _status(plan: dict[str, Any]) -> str:
+    """The status in plain words: for which horizons the plan is optimal."""
     if plan.get("optimality") == "global":
-        return f" (global: meets the lower bound {format_number(bound)})"
+        return "optimal (global: no horizon holds a better plan)"
     if plan.get("optimality") == "horizon":
-        return f" (for horizon {plan['horizon']}" + (f"; lower bound {format_number(bound)})" if bound is not None else ")")
-    return ""
+        return f"optimal for horizon {plan['horizon']} only: a larger horizon may hold a better plan"
+    return plan["status"]
+
+
+def _bound(plan: dict[str, Any]) -> str | None:
+    """The lower bound where it says something: met by the plan (the proof), or the gap left by an
+    unproven plan. Below an optimal-for-its-horizon plan it says nothing about any horizon, and a
+    Euclidean refinement shows its gap in the objective line already."""
+    objective = plan["objective"]
+    bound, value = objective.get("bound"), objective["value"]
+    if bound is None or "gap" in objective:
+        return None
+    if value <= bound + MEETS * max(1.0, abs(bound)):
+        return f"{format_number(bound)}: the plan meets this lower bound, which proves it optimal"
+    if plan["status"] == "feasible" and value > 0:
+        return f"{format_number(bound)}: no plan is shorter (gap {(value - bound) / value:.1%})"
+    return None
 
 
 def _solver(solver: dict[str, Any]) -> str:
@@ -44,6 +63,19 @@ def _solver(solver: dict[str, Any]) -> str:
         name = "none" if solver.get("chosen_by") == "auto" else solver["name"]
         return f"{name} (not needed: the exact-geometry plan meets the bound)"
     return solver["name"] + (" (chosen by auto)" if solver.get("chosen_by") == "auto" else "")
+
+
+def _rows(waypoints: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
+    """Each waypoint with its k, the trailing Stay steps folded into one row ``8–40``: they repeat
+    the last state (JSON and CSV keep every row, for machines)."""
+    last = max((i for i, w in enumerate(waypoints) if w["primitive"] != Primitive.STAY), default=0)
+    rows = [(w, str(w["k"])) for w in waypoints[: last + 1]]
+    tail = waypoints[last + 1 :]
+    if len(tail) == 1:
+        rows.append((tail[0], str(tail[0]["k"])))
+    elif tail:
+        rows.append((tail[0], f"{tail[0]['k']}–{tail[-1]['k']}"))
+    return rows
 
 
 def render_table(plan: dict[str, Any]) -> str:
@@ -58,10 +90,10 @@ def render_table(plan: dict[str, Any]) -> str:
         ("objects", "left"),
     ):
         table.add_column(header, justify=justify)
-    for w in plan["waypoints"]:
+    for w, k in _rows(plan["waypoints"]):
         objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
         table.add_row(
-            str(w["k"]),
+            k,
             _primitive(w),
             format_number(w["x"]),
             format_number(w["y"]),
@@ -71,7 +103,8 @@ def render_table(plan: dict[str, Any]) -> str:
         )
     summary = [
         ("objective", _objective(plan["objective"])),
-        ("status", plan["status"] + _optimality(plan)),
+        ("status", _status(plan)),
+        *([("bound", bound)] if (bound := _bound(plan)) is not None else []),
         ("solver", _solver(plan["solver"])),
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),
