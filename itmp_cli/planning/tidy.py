@@ -71,6 +71,10 @@ def _runs(points: list[Waypoint]) -> list[range]:
     return [range(a, b) for a, b in zip(starts, starts[1:] + [len(points)])]
 
 
+def _xy(w: Waypoint) -> tuple[float, float]:
+    return (w.x, w.y)
+
+
 def criteria(points: list[Waypoint]) -> dict[str, float]:
     """Each objective criterion of a trace, as the checker computes it."""
     steps = list(zip(points, points[1:]))
@@ -112,17 +116,21 @@ class _Tidier:
         return points
 
     def integral_poses(self, points: list[Waypoint]) -> list[Waypoint]:
-        """Every pose rounded to the integer grid if that plan is valid, else each pose that can be, one by one."""
-        off = [w.k for w in points if not (float(w.x).is_integer() and float(w.y).is_integer())]
-        if not off:
-            return points
-        candidate = self.moved(points, {k: (round(points[k].x), round(points[k].y), points[k].theta) for k in off})
-        if self.valid(candidate):
-            return candidate
-        for run in _runs(points):
-            if not any(k in off for k in run):
+        """The poses rounded to the integer grid: all at once if that plan is valid, else one axis at a
+        time, else each fractional value of an axis wherever it occurs (rounded together, so a leg
+        parallel to an axis stays so). ``x > 1000 & x < 1001`` holds at no integer x, but y may still be one."""
+        groups: list[list[tuple[int, int]]] = [[(k, axis) for k in range(len(points)) for axis in (0, 1)]]
+        groups += [[(k, axis) for k in range(len(points))] for axis in (0, 1)]
+        values = sorted({(axis, _xy(w)[axis]) for w in points for axis in (0, 1)})
+        groups += [[(w.k, axis) for w in points if _xy(w)[axis] == value] for axis, value in values]
+        for group in groups:
+            fractional = [(k, axis) for k, axis in group if not float(_xy(points[k])[axis]).is_integer()]
+            if not fractional:
                 continue
-            candidate = self.moved(points, {k: (round(points[k].x), round(points[k].y), points[k].theta) for k in run})
+            poses = {k: [*_xy(points[k]), points[k].theta] for k, _ in fractional}
+            for k, axis in fractional:
+                poses[k][axis] = round(poses[k][axis])
+            candidate = self.moved(points, {k: (x, y, theta) for k, (x, y, theta) in poses.items()})
             if self.valid(candidate):
                 points = candidate
         return points
