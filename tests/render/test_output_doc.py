@@ -47,6 +47,8 @@ def test_every_printed_key_is_in_the_key_table(pick_spec: Path) -> None:
     documented |= {f"objective.{k}" for k in ("gap", "rounds")}  # one line names both
     assert set(data) - {"objective", "waypoints"} <= documented  # those two by their keys:
     assert {f"objective.{k}" for k in data["objective"]} <= documented
-    assert {f"waypoints[k].{k}" for k in data["waypoints"][0] if k not in ("y", "theta")} <= documented  # `.x`, `.y`, `.theta`
+    assert {
+        f"waypoints[k].{k}" for k in data["waypoints"][0] if k not in ("k", "y", "theta")
+    } <= documented  # k: `waypoints[k]`; `.x`, `.y`, `.theta` share a line
     table = DOC[DOC.index("| key | meaning |") :]
     assert all(f"`{k}`" in table for k in data["solver"])  # build_ms, solve_ms, chosen_by, name, used
