@@ -32,12 +32,21 @@ SAME_VALUE = 1e-6
 
 
 def tidy_plan(plan: Plan, formula: ast.Formula, world: World) -> list[Waypoint]:
-    """The plan's waypoints with steady headings and, where the data are integral, integral poses."""
+    """The plan's waypoints with steady headings and, where the data are integral, integral poses.
+
+    A plan with nothing to tidy costs no check (the checker takes about a second on 5000 obstacles).
+    """
+    points = plan.waypoints
+    swings = any(points[r.start].theta != points[r.start - 1].theta for r in _runs(points)[1:])
+    fractional = not all(float(c).is_integer() for w in points for c in _xy(w)) and integral_data(world, formula)
+    if not (swings or fractional):
+        return points
     tidier = _Tidier(plan, formula, world)
-    if not tidier.valid(plan.waypoints):
-        return plan.waypoints  # the planner reports the failure on the plan as the solver gave it
-    points = tidier.steady_headings(plan.waypoints)
-    if integral_data(world, formula):
+    if not tidier.valid(points):
+        return points  # the planner reports the failure on the plan as the solver gave it
+    if swings:
+        points = tidier.steady_headings(points)
+    if fractional:
         points = tidier.integral_poses(points)
     return points
 
@@ -105,7 +114,12 @@ class _Tidier:
         return not verify_plan(self.formula, self.world, data)
 
     def steady_headings(self, points: list[Waypoint]) -> list[Waypoint]:
-        """Each GoTo keeps the heading before it where the plan stays valid, first to last."""
+        """One heading throughout if the plan stays valid with it (one check), else each GoTo keeps the
+        heading before it where the plan stays valid, first to last."""
+        start = points[0].theta
+        candidate = self.moved(points, {w.k: (w.x, w.y, start) for w in points})
+        if self.valid(candidate):
+            return candidate
         for run in _runs(points)[1:]:
             before = points[run.start - 1].theta
             if points[run.start].theta == before:
