@@ -48,7 +48,7 @@ def test_turns_a_pose_needs_are_kept(seed_world) -> None:
         assert points[pick - 1].theta == 180.0  # facing the object from its one approach heading
         assert 90.0 in [w.theta for w in points]  # the mission's theta relation
         assert _turns([w.theta for w in points]) <= 3  # 0 -> 90 and -> 180, in some order, and no more than once back
-        assert not verify_plan(plan_formula := parse_formula("F PickUp[1] & F (theta = 90)"), world, plan.to_json()), plan_formula
+        assert not verify_plan(parse_formula("F PickUp[1] & F (theta = 90)"), world, plan.to_json())
 
 
 def _coordinates(plan) -> list[float]:
