@@ -7,7 +7,8 @@ Z3's arithmetic returns an interior point of an optimal face (x = 3699.75 on a l
 - steady headings: each GoTo keeps the heading it started with, unless the plan needs the turn
   (an approach heading at a PickUp or DropOff, a ``theta`` relation of the mission);
 - integral coordinates: where every number of the world and the mission is an integer, each pose is
-  rounded to the integer grid.
+  rounded to the integer grid;
+- a GoTo that goes nowhere (same pose, same heading) is shown as the Stay it is.
 
 Every change is kept only if the independent checker accepts the whole plan and each criterion of
 the objective keeps its value, so tidying never costs validity or optimality; what it cannot change
@@ -38,8 +39,9 @@ def tidy_plan(plan: Plan, formula: ast.Formula, world: World) -> list[Waypoint]:
     """
     points = plan.waypoints
     swings = any(points[r.start].theta != points[r.start - 1].theta for r in _runs(points)[1:])
+    standstills = any(_standstill(a, b) for a, b in zip(points, points[1:]))
     fractional = not all(float(c).is_integer() for w in points for c in _xy(w)) and integral_data(world, formula)
-    if not (swings or fractional):
+    if not (swings or fractional or standstills):
         return points
     tidier = _Tidier(plan, formula, world)
     if not tidier.valid(points):
@@ -48,12 +50,13 @@ def tidy_plan(plan: Plan, formula: ast.Formula, world: World) -> list[Waypoint]:
         points = tidier.steady_headings(points)
     if fractional:
         points = tidier.integral_poses(points)
-    return points
+    return tidier.stays_for_standstills(points)
 
 
 def integral_data(world: World, formula: ast.Formula) -> bool:
     """Every number of the world (with the offsets of the poses in front of objects) and of the mission is an integer."""
-    offsets = [c for h in world.headings() for c in pose_offset(world.robot.size, h)]
+    offsets = [c for o in world.objects for h in world.headings() for c in world.front_offset(o.id, h)]
+    offsets += [c for h in world.headings() for c in pose_offset(world.robot.size, h)]
     return all(float(v).is_integer() for v in [*_numbers(world.model_dump()), *offsets, *_numbers(formula)])
 
 
@@ -78,6 +81,10 @@ def _runs(points: list[Waypoint]) -> list[range]:
     """The instants sharing one pose: a GoTo step (or the start) and the non-moving steps after it."""
     starts = [0] + [w.k for w in points[1:] if w.primitive == Primitive.GOTO]
     return [range(a, b) for a, b in zip(starts, starts[1:] + [len(points)])]
+
+
+def _standstill(before: Waypoint, step: Waypoint) -> bool:
+    return step.primitive == Primitive.GOTO and (step.x, step.y, step.theta) == (before.x, before.y, before.theta)
 
 
 def _xy(w: Waypoint) -> tuple[float, float]:
@@ -149,10 +156,18 @@ class _Tidier:
                 points = candidate
         return points
 
+    def stays_for_standstills(self, points: list[Waypoint]) -> list[Waypoint]:
+        """A GoTo that ends where it began, at the same heading, shown as the Stay it is, where no GoTo
+        atom of the mission needs it (one check for all of them, else none changed)."""
+        candidate = [
+            replace(b, primitive=Primitive.STAY, target=None) if _standstill(a, b) else b for a, b in zip(points, points[1:])
+        ]
+        candidate = [points[0], *candidate]
+        return candidate if candidate != points and self.valid(candidate) else points
+
     def moved(self, points: list[Waypoint], poses: dict[int, tuple[float, float, float]]) -> list[Waypoint]:
         """The trace with new poses (x, y, θ) at some instants; objects and targets follow as the primitives say:
         a carried object sits in front of the robot, any other lies where it was."""
-        size = self.world.robot.size
         out: list[Waypoint] = []
         for w in points:
             x, y, theta = poses.get(w.k, (w.x, w.y, w.theta))
@@ -160,7 +175,7 @@ class _Tidier:
             if out:
                 objects = dict(out[-1].objects)
                 if w.carrying is not None:
-                    dx, dy = pose_offset(size, theta)
+                    dx, dy = self.world.front_offset(w.carrying, theta)
                     objects[w.carrying] = (x + dx, y + dy)
             target = w.target
             if w.primitive == Primitive.GOTO:

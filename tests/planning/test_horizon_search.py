@@ -43,6 +43,8 @@ def test_a_dwell_behind_a_plateau_is_found() -> None:
     assert result.objective_value == pytest.approx(14000)
     assert result.horizon == 6
     assert result.optimality == "global"  # F in(b) costs at least 14000 from the start
+    # The dwell's steps go nowhere: shown as the Stays they are (planning/tidy.py).
+    assert [w.primitive for w in result.waypoints] == ["Start", "GoTo", "Stay", "Stay", "Stay", "Stay", "GoTo"]
 
 
 def test_the_plateau_is_crossed_without_a_bound_too() -> None:
