@@ -114,3 +114,15 @@ def test_check_suggests_through_for_g_not_in(tmp_path) -> None:
     done = run_itmp("check", tmp_path / "m.ltl", tmp_path / "w.yaml")
     assert done.returncode == 0
     assert "write 'G !through(z)'" in done.stderr
+
+
+def test_the_body_example_of_the_readme() -> None:
+    """specs/body: walls, a margin, a blocking box and a keep-out region together (README)."""
+    from itmp_cli.spec import load_formula
+    from itmp_cli.world import load_world
+    from tests.conftest import ROOT
+
+    world = load_world(ROOT / "specs" / "body" / "world.yaml")
+    result = Planner(load_formula(ROOT / "specs" / "body" / "mission.ltl"), world, Request()).plan()
+    assert result.objective_value == pytest.approx(18900)
+    assert result.verified
