@@ -249,8 +249,8 @@ def plan(
             )
         elif planner.search_ran_out:
             say(
-                f"warning: the search stopped at --max-horizon {result.horizon} while plans still improved, so a larger "
-                "--max-horizon may hold a better plan (optimality: horizon means this horizon only)"
+                f"warning: the search stopped at --max-horizon {planner.max_horizon} before it could rule out a better plan "
+                "at a larger horizon, so a larger --max-horizon may hold one (optimality: horizon means this horizon only)"
             )
 
 

@@ -347,7 +347,7 @@ def test_a_search_that_reaches_max_horizon_while_improving_says_so(tmp_path: Pat
     spec.write_text("F (x >= 3000 & y >= 3000)\n")
     done = run_itmp("plan", spec, SEED_WORLD, "--formulation", "eager", "--max-horizon", "2", "-f", "json")
     assert done.returncode == 0, done.stderr
-    assert "warning: the search stopped at --max-horizon 2 while plans still improved" in done.stderr
+    assert "warning: the search stopped at --max-horizon 2 before it could rule out a better plan" in done.stderr
 
 
 def test_an_output_that_cannot_be_written_fails_before_planning(tmp_path: Path) -> None:
