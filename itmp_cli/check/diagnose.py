@@ -10,7 +10,7 @@ from ..oracle.geometry import manhattan_shortest_path
 from ..spec import ast
 from ..spec.format import format_formula, format_point
 from ..spec.parser import closest
-from ..world import HOME, World
+from ..world import HOME, World, normalise_heading
 from .verify import truth_values
 
 
@@ -160,7 +160,7 @@ def _start_plan(world: World) -> dict:
     """The one-instant trace of the start, for evaluating atoms at instant 0 with the checker."""
     x, y = world.robot.start
     waypoint = dict.fromkeys(("carrying", "object", "target"))
-    waypoint |= {"k": 0, "primitive": "Start", "x": x, "y": y, "theta": world.robot.heading}
+    waypoint |= {"k": 0, "primitive": "Start", "x": x, "y": y, "theta": normalise_heading(world.robot.heading)}
     waypoint["objects"] = {str(o.id): list(o.position) for o in world.objects}
     return {"horizon": 0, "objective": {"kind": "feasible", "value": 0.0}, "waypoints": [waypoint]}
 

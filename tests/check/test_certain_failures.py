@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from itmp_cli.check.diagnose import certain_failures
-from itmp_cli.errors import NoPlanError
+from itmp_cli.errors import NoPlanError, SpecError
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import parse_formula
 from itmp_cli.spec.ast import Mission
@@ -82,3 +82,88 @@ def test_check_warns_before_any_solve(tmp_path) -> None:
     done = run_itmp("check", tmp_path / "m.ltl", tmp_path / "w.yaml")
     assert done.returncode == 0
     assert "needs at least 9 steps" in done.stderr and "so no plan exists" in done.stderr
+
+
+# ---------------------------------------------------------------------------- never claimed wrongly
+
+OPEN_ROOM = World.model_validate(
+    {
+        "workspace": {"x": [0, 10], "y": [0, 10]},
+        "robot": {"start": [1, 1], "size": 1, "heading": 90},
+        "regions": {"z": {"x": [0, 3], "y": [0, 3]}, "w": {"x": [5, 9], "y": [5, 9]}},
+        "locations": {"p": [7, 7]},
+    }
+)
+ATOMS = ["in(z)", "in(w)", "at(p)", "GoTo(p)", "GoHome", "home", "theta = 90", "theta = 45", "theta = 0", "x <= 2", "y >= 6"]
+
+
+def _formulas():
+    from hypothesis import strategies as st
+
+    atoms = st.sampled_from(ATOMS)
+    bounds = st.sampled_from(["", "[0,2]", "[1,3]", "[0,0]"])
+
+    def grow(inner):
+        unary = st.tuples(st.sampled_from(["!", "G", "F", "X", "Y"]), bounds, inner).map(
+            lambda t: f"{t[0]}{t[1] if t[0] in 'GF' else ''} ({t[2]})"
+        )
+        binary = st.tuples(inner, st.sampled_from(["&", "|", "->", "U", "S"]), bounds, inner).map(
+            lambda t: f"({t[0]}) {t[1]}{t[2] if t[1] in 'US' else ''} ({t[3]})"
+        )
+        return unary | binary
+
+    return st.recursive(atoms, grow, max_leaves=5)
+
+
+def _traces(rng, count: int) -> list[dict]:
+    """Random traces of GoTo and Stay steps over the corners, the start, p and region points."""
+    spots = [(1.0, 1.0), (7.0, 7.0), (2.0, 2.0), (6.0, 6.0), (8.0, 1.0), (1.0, 8.0)]
+    out = []
+    for _ in range(count):
+        points = [{"k": 0, "primitive": "Start", "x": 1.0, "y": 1.0, "theta": 90.0}]
+        for k in range(1, rng.randint(1, 6) + 1):
+            x, y = rng.choice(spots) if rng.random() < 0.8 else (points[-1]["x"], points[-1]["y"])
+            primitive = "GoTo" if rng.random() < 0.8 else "Stay"
+            if primitive == "Stay":
+                x, y = points[-1]["x"], points[-1]["y"]
+            theta = rng.choice([0.0, 90.0, 180.0, 270.0]) if primitive == "GoTo" else points[-1]["theta"]
+            points.append({"k": k, "primitive": primitive, "x": x, "y": y, "theta": theta})
+        for w in points:
+            w |= {
+                "carrying": None,
+                "object": None,
+                "objects": {},
+                "target": [w["x"], w["y"]] if w["primitive"] == "GoTo" else None,
+            }
+        out.append({"horizon": len(points) - 1, "objective": {"kind": "feasible", "value": 0.0}, "waypoints": points})
+    return out
+
+
+def test_a_certain_failure_is_never_claimed_for_a_formula_some_trace_satisfies() -> None:
+    """Random formulas against random traces: wherever the diagnosis says "cannot hold", no trace may
+    satisfy the formula (the checker judges). Traces ignore nothing the formulas read: no obstacles."""
+    import random
+
+    from hypothesis import HealthCheck, given, settings
+
+    from itmp_cli.check.verify import truth_values
+
+    rng = random.Random(7)
+    traces = _traces(rng, 60)
+    claims = []
+
+    @settings(max_examples=300, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(_formulas())
+    def check(text: str) -> None:
+        try:
+            formula = parse_formula(text)
+        except SpecError:  # e.g. a task chain with a window from 0: refused, nothing to diagnose
+            return
+        found = certain_failures(Mission(formula), OPEN_ROOM)
+        if found:
+            claims.append(text)
+            satisfied = [t for t in traces if truth_values(formula, OPEN_ROOM, t)[0]]
+            assert not satisfied, (text, found, satisfied[0])
+
+    check()
+    assert len(claims) >= 20  # the property was exercised, not vacuous
