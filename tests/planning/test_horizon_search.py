@@ -89,3 +89,26 @@ def test_the_reach_bound_is_below_the_optimum_found_without_it(text: str) -> Non
     formula = parse_formula(text)
     result, _ = plan(text, formulation="slides", solver="cpsat", max_horizon=8)
     assert reach_bound(formula, ROOM) <= result.objective_value + 1e-6
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "F[0,3] in(b) & G[0,3] !in(c)",
+        "G[0,2] y >= 500 & F[1,4] (in(a) | in(c))",
+        "F[0,4] (in(c) & X in(c))",
+        "(y >= 900) U[0,4] in(b)",
+    ],
+)
+def test_no_horizon_past_the_reach_does_better(text: str) -> None:
+    """The cap's argument (spec/reach.py): a plan of a larger horizon, cut at the reach, is a plan too.
+    Checked against fixed horizons past it, solved without the geometry (the slides formulation)."""
+    from itmp_cli.spec.reach import temporal_reach
+
+    reach = temporal_reach(parse_formula(text))
+    assert reach is not None
+    searched, _ = plan(text, solver="cpsat")
+    assert searched.horizon <= reach and searched.optimality == "global"
+    for horizon in (reach + 1, reach + 2):
+        fixed, _ = plan(text, solver="cpsat", horizon=horizon, formulation="slides")
+        assert fixed.objective_value >= searched.objective_value - 1e-6
