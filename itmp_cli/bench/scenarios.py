@@ -197,6 +197,36 @@ def _round10(value: float) -> int:
     return max(10, int(round(value / 10)) * 10)
 
 
+# --------------------------------------------------------------------------- sprawl
+
+SPRAWL_SIDE = 100_000
+"""Side of the sprawl family's square workspace (mm): a 100 m hall, ten times the room's side."""
+SPRAWL_BOX = 50
+SPRAWL_START = (500, 500)
+SPRAWL_GOAL = (50_005, 50_005)
+"""Off the 10 mm raster of the boxes, so the goal adds a grid line of its own on each axis."""
+
+
+def sprawl(count: int) -> Scenario:
+    """``count`` seeded 50 × 50 boxes scattered over a 100 m hall: a Hanan grid of about 2·count lines per
+    axis that stays sparse (the time-limit case of docs/reliability.md). Not a bench family: it is
+    for the geometry's size limits, not for comparing solvers. Boxes are drawn again while they would
+    leave the start or the goal less than 100 mm of room (after inflation); at 0.1 % of the floor
+    covered (inflated) the goal is always reachable."""
+    if count < 0:
+        raise InputError(f"sprawl needs a non-negative number of boxes, got {count}")
+    rng = random.Random(SEED + 7 + count)
+    obstacles = []
+    while len(obstacles) < count:
+        x_lo = _round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
+        y_lo = _round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
+        keep_out = _rect([x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]).inflated(CLEARANCE + 100)
+        if not keep_out.contains(SPRAWL_START) and not keep_out.contains(SPRAWL_GOAL):
+            obstacles.append(_obstacle(f"box{len(obstacles) + 1}", [x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]))
+    world = _room_world(SPRAWL_SIDE, SPRAWL_SIDE, start=list(SPRAWL_START), obstacles=obstacles)
+    return Scenario("sprawl", count, f"sprawl-{count}", f"F GoTo({SPRAWL_GOAL[0]}, {SPRAWL_GOAL[1]})\n", world)
+
+
 # --------------------------------------------------------------------------- pick and drop
 
 PICKDROP_HOME = (1000, 1000)
