@@ -16,7 +16,6 @@ import math
 from bisect import bisect_left, bisect_right, insort
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from itertools import accumulate
 from typing import Protocol
 
 from ..world import Rect
@@ -242,45 +241,26 @@ class _HananGrid:
     it; repeating this puts every segment on the grid.
 
     Edge tests are exact: along a grid line a gap between neighbouring lines lies either wholly inside
-    an obstacle's open interior or wholly outside it. Blocked gaps are marked per line with difference
-    arrays (O(n) per obstacle); a line's free gaps are summed up the first time the search reaches it.
+    an obstacle's open interior or wholly outside it. The blocked gaps of each line, and the blocked
+    cells of each strip between two columns, are kept as sorted intervals (``_Blocked``), so the grid
+    costs memory in proportion to the obstacles times the lines they cross, never rows times columns,
+    and no single operation grows with the grid's area (a timer signal can stop a search at once).
+    The searches keep their labels in dicts of the nodes they reach.
     """
 
     def __init__(self, terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]):
         boxes = _boxes_meeting(workspace, obstacles)
-        self.xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
-        self.ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
-        # marks[j][g]: +1/-1 where obstacles start/stop covering gap g of the row y = ys[j] (columns alike)
-        self._row_marks: dict[int, list[int]] = {}
-        self._column_marks: dict[int, list[int]] = {}
+        self.xs = xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
+        self.ys = ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
+        self._rows, self._columns, self._strips = _Blocked(), _Blocked(), _Blocked()
+        """Blocked gaps of the row y = ys[j] (indices into xs), of the column x = xs[i], and blocked cells
+        of the strip between xs[i] and xs[i+1] (indices into ys)."""
         for x_lo, x_hi, y_lo, y_hi in boxes:
-            for lines, gaps, marks, width in (
-                (_lines_strictly_inside(self.ys, y_lo, y_hi), _gaps_inside(self.xs, x_lo, x_hi), self._row_marks, len(self.xs)),
-                (
-                    _lines_strictly_inside(self.xs, x_lo, x_hi),
-                    _gaps_inside(self.ys, y_lo, y_hi),
-                    self._column_marks,
-                    len(self.ys),
-                ),
-            ):
-                if gaps:
-                    for line in lines:
-                        line_marks = marks.setdefault(line, [0] * width)
-                        line_marks[gaps.start] += 1
-                        line_marks[gaps.stop] -= 1
-        self._row_free: dict[int, list[bool]] = {}
-        self._column_free: dict[int, list[bool]] = {}
-        self._boxes = boxes
-        self._cells_free: list[list[bool]] | None = None
-
-    @staticmethod
-    def _free_gaps(cache: dict[int, list[bool]], marks: dict[int, list[int]], line: int, width: int) -> list[bool]:
-        gaps = cache.get(line)
-        if gaps is None:
-            line_marks = marks.get(line)
-            gaps = [True] * (width - 1) if line_marks is None else [b == 0 for b in accumulate(line_marks[:-1])]
-            cache[line] = gaps
-        return gaps
+            x_gaps, y_gaps = _gaps_inside(xs, x_lo, x_hi), _gaps_inside(ys, y_lo, y_hi)
+            if x_gaps and y_gaps:
+                self._rows.add(_lines_strictly_inside(ys, y_lo, y_hi), x_gaps)
+                self._columns.add(_lines_strictly_inside(xs, x_lo, x_hi), y_gaps)
+                self._strips.add(x_gaps, y_gaps)
 
     def _cell(self, p: Pt) -> tuple[int, int]:
         """The grid indices of a terminal (every terminal lies on a grid line of each axis)."""
@@ -301,11 +281,10 @@ class _HananGrid:
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
         goal_cells = [self._cell(t) for t in targets]
-        goal_points = [(xs[i], ys[j]) for i, j in goal_cells]
+        nearest = _nearest(list(dict.fromkeys((xs[i], ys[j]) for i, j in goal_cells)))
 
         def estimate(i: int, j: int) -> float:
-            x, y = xs[i], ys[j]
-            return min(abs(x - gx) + abs(y - gy) for gx, gy in goal_points)
+            return nearest(xs[i], ys[j])
 
         State = tuple[int, int, int]  # i, j, axis entered along (NO_AXIS at a source)
         best: dict[State, tuple[float, int]] = {}
@@ -322,6 +301,7 @@ class _HananGrid:
         settled: set[State] = set()
         reached: dict[tuple[int, int], State] = {}
         left = set(goal_cells)
+        rows, columns = self._rows, self._columns
         while queue and left:
             _, bends, negative_length, state = heapq.heappop(queue)
             if state in settled:
@@ -332,13 +312,13 @@ class _HananGrid:
                 left.discard((i, j))
                 reached[i, j] = state
             length = -negative_length
-            row = self._free_gaps(self._row_free, self._row_marks, j, n_x)
-            column = self._free_gaps(self._column_free, self._column_marks, i, n_y)
+            east, west = rows.sides(j, i)
+            north, south = columns.sides(i, j)
             for axis, there_i, there_j, passable in (
-                (0, i + 1, j, i + 1 < n_x and row[i]),
-                (0, i - 1, j, i > 0 and row[i - 1]),
-                (1, i, j + 1, j + 1 < n_y and column[j]),
-                (1, i, j - 1, j > 0 and column[j - 1]),
+                (0, i + 1, j, i + 1 < n_x and east),
+                (0, i - 1, j, i > 0 and west),
+                (1, i, j + 1, j + 1 < n_y and north),
+                (1, i, j - 1, j > 0 and south),
             ):
                 if passable and (there := (there_i, there_j, axis)) not in settled:
                     step = abs(xs[there_i] - xs[i]) + abs(ys[there_j] - ys[j])
@@ -357,25 +337,6 @@ class _HananGrid:
         return found
 
     # ------------------------------------------------------------------ fewest steps among the shortest paths
-
-    def cells_free(self) -> list[list[bool]]:
-        """``cells_free[i][j]``: whether the open cell between the lines ``xs[i]``, ``xs[i+1]`` and ``ys[j]``,
-        ``ys[j+1]`` is free; an obstacle's interior either contains such a cell or misses it."""
-        if self._cells_free is None:
-            n_x, n_y = len(self.xs), len(self.ys)
-            marks: dict[int, list[int]] = {}
-            for x_lo, x_hi, y_lo, y_hi in self._boxes:
-                rows = _gaps_inside(self.ys, y_lo, y_hi)
-                if rows:
-                    for strip in _gaps_inside(self.xs, x_lo, x_hi):
-                        strip_marks = marks.setdefault(strip, [0] * n_y)
-                        strip_marks[rows.start] += 1
-                        strip_marks[rows.stop] -= 1
-            open_strip = [True] * (n_y - 1)
-            self._cells_free = [
-                open_strip if (m := marks.get(i)) is None else [b == 0 for b in accumulate(m[:-1])] for i in range(n_x - 1)
-            ]
-        return self._cells_free
 
     def fewest_steps(
         self, sources: dict[Pt, tuple[float, int]], targets: Sequence[Pt], enough: dict[Pt, int] | None = None
@@ -409,6 +370,7 @@ class _HananGrid:
                 start[k] = label
         if not goals or not start:
             return {}
+        inf = math.inf
         scale = max(abs(xs[0]), abs(xs[-1]), abs(ys[0]), abs(ys[-1]), xs[-1] - xs[0] + ys[-1] - ys[0])
         eps = 1e-9 * (1.0 + scale + max(cost for cost, _ in start.values()))
         dist, order = self._distance_field({k: cost for k, (cost, _) in start.items()}, list(goals), eps)
@@ -418,7 +380,7 @@ class _HananGrid:
         caps = {k: min((enough or {}).get(t, _FAR) for t in ts) for k, ts in goals.items()}
         pending: dict[int, list[int]] = {}
         for k, (cost, steps) in start.items():
-            if dist[k] < math.inf and cost <= dist[k] + eps:  # a source dearer than the field starts no shortest path
+            if cost <= dist.get(k, inf) + eps:  # a source dearer than the field starts no shortest path
                 pending.setdefault(steps, []).append(k)
         if not pending:
             return {}
@@ -432,7 +394,7 @@ class _HananGrid:
                 if k not in label:
                     label[k] = level
                     frontier.append(k)
-            wanted = [g for g in goals if g not in hits and dist[g] < math.inf and level + 1 < caps[g]]
+            wanted = [g for g in goals if g not in hits and g in dist and level + 1 < caps[g]]
             if not wanted:
                 break
             if not frontier:
@@ -463,84 +425,160 @@ class _HananGrid:
                 found[t] = (dist[g], steps, points)
         return found
 
-    def _distance_field(self, sources: dict[int, float], goals: list[int], eps: float) -> tuple[list[float], list[int]]:
+    def _distance_field(self, sources: dict[int, float], goals: list[int], eps: float) -> tuple[dict[int, float], list[int]]:
         """A* from the sources (node -> cost) until every goal is settled and the estimate passes the
         largest goal distance: every node on a shortest path to a goal then has its exact distance.
 
-        Returns the distances (inf where not settled) and the settled nodes in order."""
+        Returns the distances of the settled nodes and those nodes in order."""
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
-        goal_points = [(xs[k // n_y], ys[k % n_y]) for k in goals]
-
-        def estimate(k: int) -> float:
-            x, y = xs[k // n_y], ys[k % n_y]
-            return min(abs(x - gx) + abs(y - gy) for gx, gy in goal_points)
-
+        nearest = _nearest(list(dict.fromkeys((xs[k // n_y], ys[k % n_y]) for k in goals)))
+        rows, columns = self._rows, self._columns
         inf = math.inf
-        dist = [inf] * (n_x * n_y)
-        tentative = [inf] * (n_x * n_y)
+        dist: dict[int, float] = {}
+        tentative: dict[int, float] = {}  # the nodes in the queue, not yet settled
         queue: list[tuple[float, float, int]] = []
         for k, cost in sources.items():
             tentative[k] = cost
-            heapq.heappush(queue, (cost + estimate(k), cost, k))
+            heapq.heappush(queue, (cost + nearest(xs[k // n_y], ys[k % n_y]), cost, k))
         left, limit, order = set(goals), inf, []
         push, pop = heapq.heappush, heapq.heappop
         while queue:
             f, g, k = pop(queue)
             if f > limit:
                 break
-            if dist[k] < inf or g > tentative[k]:
+            if k in dist or g > tentative[k]:
                 continue
             dist[k] = g
+            del tentative[k]
             order.append(k)
             if k in left:
                 left.discard(k)
                 if not left:
                     limit = max(dist[t] for t in goals) + eps
             i, j = divmod(k, n_y)
-            row = self._free_gaps(self._row_free, self._row_marks, j, n_x)
-            column = self._free_gaps(self._column_free, self._column_marks, i, n_y)
-            for there, passable, step in (
-                (k + n_y, i + 1 < n_x and row[i], xs[i + 1] - xs[i] if i + 1 < n_x else 0.0),
-                (k - n_y, i > 0 and row[i - 1], xs[i] - xs[i - 1] if i > 0 else 0.0),
-                (k + 1, j + 1 < n_y and column[j], ys[j + 1] - ys[j] if j + 1 < n_y else 0.0),
-                (k - 1, j > 0 and column[j - 1], ys[j] - ys[j - 1] if j > 0 else 0.0),
+            x, y = xs[i], ys[j]
+            east, west = rows.sides(j, i)
+            north, south = columns.sides(i, j)
+            for there, passable, there_x, there_y in (
+                (k + n_y, east and i + 1 < n_x, xs[i + 1] if i + 1 < n_x else x, y),
+                (k - n_y, west and i > 0, xs[i - 1] if i > 0 else x, y),
+                (k + 1, north and j + 1 < n_y, x, ys[j + 1] if j + 1 < n_y else y),
+                (k - 1, south and j > 0, x, ys[j - 1] if j > 0 else y),
             ):
-                if passable and dist[there] == inf and g + step < tentative[there]:
-                    tentative[there] = g + step
-                    push(queue, (g + step + estimate(there), g + step, there))
+                if passable and there not in dist:
+                    reach = g + (abs(there_x - x) + abs(there_y - y))
+                    if reach < tentative.get(there, inf):
+                        tentative[there] = reach
+                        push(queue, (reach + nearest(there_x, there_y), reach, there))
         return dist, order
 
-    def _tight(self, dist: list[float], order: list[int], eps: float) -> tuple[list[int], list[int], dict[int, int]]:
+    def _tight(
+        self, dist: dict[int, float], order: list[int], eps: float
+    ) -> tuple[dict[int, int], dict[int, int], dict[int, int]]:
         """Which grid edges the distance grows along, and the direction of every cell whose edges all agree.
 
         ``east[k]`` is +1 when ``d`` grows by the edge's length from node k to its east neighbour, -1 when it
-        grows westwards, 0 otherwise (blocked, not settled, or not tight); ``north`` likewise. ``orient[k]``
-        is the direction (sx, sy) coded as ``_ORIENT[(sx, sy)]`` of the free cell whose lower-left node is k,
-        when its bottom and top edges grow in x-direction sx and its left and right edges in y-direction sy.
+        grows westwards; ``north`` likewise; an edge that is blocked, not settled at both ends, or not tight
+        has no entry. ``orient[k]`` is the direction (sx, sy) coded as ``_ORIENT[(sx, sy)]`` of the free cell
+        whose lower-left node is k, when its bottom and top edges grow in x-direction sx and its left and
+        right edges in y-direction sy.
         """
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
-        inf = math.inf
-        east, north = [0] * (n_x * n_y), [0] * (n_x * n_y)
+        rows, columns, strips = self._rows, self._columns, self._strips
+        east: dict[int, int] = {}
+        north: dict[int, int] = {}
         for k in order:
             d = dist[k]
             i, j = divmod(k, n_y)
-            if i + 1 < n_x and dist[k + n_y] < inf and self._free_gaps(self._row_free, self._row_marks, j, n_x)[i]:
+            if i + 1 < n_x and k + n_y in dist and rows.is_open(j, i):
                 grow, width = dist[k + n_y] - d, xs[i + 1] - xs[i]
-                east[k] = 1 if abs(grow - width) <= eps else -1 if abs(grow + width) <= eps else 0
-            if j + 1 < n_y and dist[k + 1] < inf and self._free_gaps(self._column_free, self._column_marks, i, n_y)[j]:
+                if abs(grow - width) <= eps:
+                    east[k] = 1
+                elif abs(grow + width) <= eps:
+                    east[k] = -1
+            if j + 1 < n_y and k + 1 in dist and columns.is_open(i, j):
                 grow, height = dist[k + 1] - d, ys[j + 1] - ys[j]
-                north[k] = 1 if abs(grow - height) <= eps else -1 if abs(grow + height) <= eps else 0
-        cells = self.cells_free()
+                if abs(grow - height) <= eps:
+                    north[k] = 1
+                elif abs(grow + height) <= eps:
+                    north[k] = -1
         orient: dict[int, int] = {}
-        for k in order:
-            sx, sy = east[k], north[k]
-            if sx and sy and k + n_y + 1 < n_x * n_y and east[k + 1] == sx and north[k + n_y] == sy:
+        for k, sx in east.items():
+            sy = north.get(k)
+            if sy and east.get(k + 1) == sx and north.get(k + n_y) == sy:
                 i, j = divmod(k, n_y)
-                if i + 1 < n_x and j + 1 < n_y and cells[i][j]:
+                if strips.is_open(i, j):
                     orient[k] = _ORIENT[sx, sy]
         return east, north, orient
+
+
+class _Blocked:
+    """Per grid line, the gaps obstacles block (or per strip between two columns, the blocked cells), as
+    half-open index intervals: merged and sorted the first time the line is asked about.
+
+    Memory grows with the obstacle-line incidences only; a test is a bisection in the line's intervals.
+    """
+
+    __slots__ = ("_added", "_merged")
+
+    def __init__(self) -> None:
+        self._added: dict[int, list[tuple[int, int]]] = {}
+        self._merged: dict[int, tuple[list[int], list[int]]] = {}
+
+    def add(self, lines: range, gaps: range) -> None:
+        """Block ``gaps`` on every one of ``lines``."""
+        span = (gaps.start, gaps.stop)
+        added = self._added
+        for line in lines:
+            spans = added.get(line)
+            if spans is None:
+                added[line] = [span]
+            else:
+                spans.append(span)
+
+    def _line(self, line: int) -> tuple[list[int], list[int]]:
+        """The starts and the stops of the line's blocked intervals, disjoint, apart and sorted."""
+        merged = self._merged.get(line)
+        if merged is None:
+            starts: list[int] = []
+            stops: list[int] = []
+            for start, stop in sorted(self._added.pop(line, ())):
+                if stops and start <= stops[-1]:
+                    stops[-1] = max(stops[-1], stop)
+                else:
+                    starts.append(start)
+                    stops.append(stop)
+            merged = self._merged[line] = (starts, stops)
+        return merged
+
+    def is_open(self, line: int, gap: int) -> bool:
+        """Whether ``gap`` of ``line`` is free."""
+        starts, stops = self._merged.get(line) or self._line(line)
+        k = bisect_right(starts, gap)
+        return k == 0 or stops[k - 1] <= gap
+
+    def sides(self, line: int, node: int) -> tuple[bool, bool]:
+        """Whether the gaps after and before ``node`` on ``line`` are free (the caller checks the ends).
+
+        One bisection for both: the last interval starting at or before the node is the only one that can
+        hold the gap after it, and, unless it starts at the node, the gap before it (intervals are apart,
+        so the one before an interval starting at the node ends short of it)."""
+        starts, stops = self._merged.get(line) or self._line(line)
+        k = bisect_right(starts, node)
+        if k == 0:
+            return True, True
+        stop = stops[k - 1]
+        return stop <= node, stop < node or starts[k - 1] == node
+
+
+def _nearest(points: list[Pt]) -> Callable[[float, float], float]:
+    """The L1 distance from (x, y) to the nearest of ``points``: the searches' heuristic."""
+    if len(points) == 1:
+        ((gx, gy),) = points
+        return lambda x, y: abs(x - gx) + abs(y - gy)
+    return lambda x, y: min(abs(x - gx) + abs(y - gy) for gx, gy in points)
 
 
 _FAR = 1 << 30
@@ -636,22 +674,16 @@ class _Sweep:
                 break
 
 
-def _walk(frontier: list[int], east: list[int], north: list[int], n_y: int, reached: list[tuple[int, int]]) -> None:
-    """The steps along a grid line: from each frontier node as far as the distance keeps growing."""
-    size = len(east)
-    for move, grows in (
-        (n_y, lambda k: east[k] == 1),
-        (-n_y, lambda k: east[k] == -1),
-        (1, lambda k: north[k] == 1),
-        (-1, lambda k: north[k] == -1),
-    ):
+def _walk(frontier: list[int], east: dict[int, int], north: dict[int, int], n_y: int, reached: list[tuple[int, int]]) -> None:
+    """The steps along a grid line: from each frontier node as far as the distance keeps growing.
+
+    Edges leaving the grid have no entry in ``east`` or ``north``, so a walk stops at the grid's ends
+    (a north edge never wraps into the next column: the top node of a column has none)."""
+    for move, edges, sign in ((n_y, east, 1), (-n_y, east, -1), (1, north, 1), (-1, north, -1)):
         seen: set[int] = set()
         for start in frontier:
             here = start
-            while True:
-                edge = here if move > 0 else here + move
-                if not 0 <= edge < size or (abs(move) == 1 and (edge // n_y) != (here // n_y)) or not grows(edge):
-                    break
+            while edges.get(here if move > 0 else here + move) == sign:
                 here += move
                 if here in seen:
                     break
