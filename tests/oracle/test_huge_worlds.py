@@ -1,0 +1,147 @@
+"""The Hanan grid of a huge sparse world (bench.scenarios.sprawl): memory in proportion to what is
+used, and a search a timer signal stops at once (issue 14, item 4: the time limit on huge worlds).
+
+The blocked-gap intervals are also checked against the geometry directly, on random worlds: a gap of
+a grid line is blocked iff its midpoint lies in an obstacle's open interior.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import tracemalloc
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from itmp_cli.bench import scenarios
+from itmp_cli.oracle.geometry import _Blocked, _HananGrid, fewest_step_chain, manhattan_shortest_path
+from itmp_cli.world import Interval, Rect, World
+
+MB = 1 << 20
+
+
+@pytest.fixture(scope="module")
+def sprawl() -> tuple[Rect, list[Rect]]:
+    world = World.model_validate(scenarios.sprawl(5000).world)
+    return world.workspace, [r for _, r in world.inflated_obstacles()]
+
+
+def _traced_peak(work) -> tuple[object, int]:
+    tracemalloc.start()
+    try:
+        result = work()
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_the_grid_of_a_huge_world_costs_its_obstacles_not_its_area(sprawl) -> None:
+    workspace, obstacles = sprawl
+    grid, peak = _traced_peak(lambda: _HananGrid([scenarios.SPRAWL_START, scenarios.SPRAWL_GOAL], workspace, obstacles))
+    assert len(grid.xs) > 6000 and len(grid.ys) > 6000  # about 4·10^7 nodes
+    assert peak < 40 * MB  # a mark per node would be hundreds of MB
+
+
+def test_a_short_leg_in_a_huge_world_uses_little_memory(sprawl) -> None:
+    # Before, the distance field was two lists over every node of the grid: 600 MB for this leg.
+    workspace, obstacles = sprawl
+    start, goal = (500.0, 500.0), (2505.0, 1505.0)
+    chain, peak = _traced_peak(lambda: fewest_step_chain(start, [[goal]], workspace, obstacles, [0], lambda *_: 0))
+    assert chain is not None and peak < 60 * MB
+    path = manhattan_shortest_path(start, goal, workspace, obstacles)
+    assert path is not None and chain.cost == path.length
+
+
+def test_a_timer_stops_the_geometry_of_a_huge_world_at_once(sprawl) -> None:
+    workspace, obstacles = sprawl
+
+    class Expired(BaseException):
+        pass
+
+    fired: list[float] = []
+
+    def expire(signum, frame):
+        fired.append(time.monotonic())
+        raise Expired()
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    due = time.monotonic() + 1.5
+    signal.setitimer(signal.ITIMER_REAL, 1.5)
+    try:
+        with pytest.raises(Expired):
+            fewest_step_chain(scenarios.SPRAWL_START, [[scenarios.SPRAWL_GOAL]], workspace, obstacles, [0], lambda *_: 0)
+        stopped = time.monotonic()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert fired[0] - due < 0.25  # the handler ran: no single operation held it up
+    assert stopped - due < 0.75  # and what the search had built was freed
+
+
+def test_the_time_limit_ends_a_plan_in_a_huge_world_on_time(tmp_path) -> None:
+    spec, world = scenarios.write(scenarios.sprawl(5000), tmp_path)
+    with open(tmp_path / "out", "w") as out, open(tmp_path / "err", "w") as err:
+        started = time.monotonic()
+        child = subprocess.Popen(
+            [sys.executable, "-c", "from itmp_cli.cli import main; main()", "plan", spec, world, "--time-limit", "2"],
+            stdout=out,
+            stderr=err,
+        )
+        _, status, usage = os.wait4(child.pid, 0)  # the child's own peak memory, not the session's
+        elapsed = time.monotonic() - started
+    child.returncode = os.waitstatus_to_exitcode(status)  # reaped here: Popen must not wait again
+    assert child.returncode == 3
+    assert "the time limit ran out in the exact geometry" in (tmp_path / "err").read_text()
+    assert elapsed < 2 + 1.5  # the limit, plus start-up and exit
+    assert usage.ru_maxrss * (1 if sys.platform == "darwin" else 1024) < 400 * MB
+
+
+# --------------------------------------------------------------------------- blocked gaps, against geometry
+
+_spans = st.lists(st.tuples(st.integers(0, 30), st.integers(1, 8)), max_size=8)
+
+
+@settings(max_examples=300, deadline=None)
+@given(_spans, st.integers(0, 40))
+def test_blocked_intervals_answer_like_the_set_of_blocked_gaps(spans: list[tuple[int, int]], node: int) -> None:
+    blocked = _Blocked()
+    for start, length in spans:
+        blocked.add(range(3, 4), range(start, start + length))
+    gaps = {g for start, length in spans for g in range(start, start + length)}
+    assert blocked.is_open(3, node) == (node not in gaps)
+    assert blocked.sides(3, node) == (node not in gaps, node - 1 not in gaps)
+    assert blocked.sides(4, node) == (True, True)  # a line no obstacle crosses
+
+
+_boxes = st.lists(
+    st.tuples(st.integers(-2, 12), st.integers(1, 6), st.integers(-2, 12), st.integers(1, 6)).map(
+        lambda t: Rect(x=Interval(lo=t[0], hi=t[0] + t[1]), y=Interval(lo=t[2], hi=t[2] + t[3]))
+    ),
+    max_size=8,
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_boxes)
+def test_an_edge_or_a_cell_is_blocked_iff_its_middle_is_inside_an_obstacle(obstacles: list[Rect]) -> None:
+    workspace = Rect(x=Interval(lo=0, hi=10), y=Interval(lo=0, hi=10))
+    grid = _HananGrid([(0.0, 0.0)], workspace, obstacles)
+    xs, ys = grid.xs, grid.ys
+
+    def inside(x: float, y: float) -> bool:
+        return any(o.strictly_contains((x, y)) for o in obstacles)
+
+    for j, y in enumerate(ys):
+        for i in range(len(xs) - 1):
+            assert grid._rows.is_open(j, i) == (not inside((xs[i] + xs[i + 1]) / 2, y))
+    for i, x in enumerate(xs):
+        for j in range(len(ys) - 1):
+            assert grid._columns.is_open(i, j) == (not inside(x, (ys[j] + ys[j + 1]) / 2))
+    for i in range(len(xs) - 1):
+        for j in range(len(ys) - 1):
+            assert grid._strips.is_open(i, j) == (not inside((xs[i] + xs[i + 1]) / 2, (ys[j] + ys[j + 1]) / 2))
