@@ -373,8 +373,8 @@ class _HananGrid:
         inf = math.inf
         scale = max(abs(xs[0]), abs(xs[-1]), abs(ys[0]), abs(ys[-1]), xs[-1] - xs[0] + ys[-1] - ys[0])
         eps = 1e-9 * (1.0 + scale + max(cost for cost, _ in start.values()))
-        dist, order = self._distance_field({k: cost for k, (cost, _) in start.items()}, list(goals), eps)
-        east, north, orient = self._tight(dist, order, eps)
+        dist = self._distance_field({k: cost for k, (cost, _) in start.items()}, list(goals), eps)
+        east, north, orient = self._tight(dist, eps)
         sweeps = [_Sweep(self, orient, code) for code in set(orient.values())]
 
         caps = {k: min((enough or {}).get(t, _FAR) for t in ts) for k, ts in goals.items()}
@@ -425,11 +425,11 @@ class _HananGrid:
                 found[t] = (dist[g], steps, points)
         return found
 
-    def _distance_field(self, sources: dict[int, float], goals: list[int], eps: float) -> tuple[dict[int, float], list[int]]:
+    def _distance_field(self, sources: dict[int, float], goals: list[int], eps: float) -> dict[int, float]:
         """A* from the sources (node -> cost) until every goal is settled and the estimate passes the
         largest goal distance: every node on a shortest path to a goal then has its exact distance.
 
-        Returns the distances of the settled nodes and those nodes in order."""
+        Returns the distances of the settled nodes, in the order they were settled."""
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
         nearest = _nearest(list(dict.fromkeys((xs[k // n_y], ys[k % n_y]) for k in goals)))
@@ -441,7 +441,7 @@ class _HananGrid:
         for k, cost in sources.items():
             tentative[k] = cost
             heapq.heappush(queue, (cost + nearest(xs[k // n_y], ys[k % n_y]), cost, k))
-        left, limit, order = set(goals), inf, []
+        left, limit = set(goals), inf
         push, pop = heapq.heappush, heapq.heappop
         while queue:
             f, g, k = pop(queue)
@@ -451,7 +451,6 @@ class _HananGrid:
                 continue
             dist[k] = g
             del tentative[k]
-            order.append(k)
             if k in left:
                 left.discard(k)
                 if not left:
@@ -471,11 +470,9 @@ class _HananGrid:
                     if reach < tentative.get(there, inf):
                         tentative[there] = reach
                         push(queue, (reach + nearest(there_x, there_y), reach, there))
-        return dist, order
+        return dist
 
-    def _tight(
-        self, dist: dict[int, float], order: list[int], eps: float
-    ) -> tuple[dict[int, int], dict[int, int], dict[int, int]]:
+    def _tight(self, dist: dict[int, float], eps: float) -> tuple[dict[int, int], dict[int, int], dict[int, int]]:
         """Which grid edges the distance grows along, and the direction of every cell whose edges all agree.
 
         ``east[k]`` is +1 when ``d`` grows by the edge's length from node k to its east neighbour, -1 when it
@@ -489,8 +486,7 @@ class _HananGrid:
         rows, columns, strips = self._rows, self._columns, self._strips
         east: dict[int, int] = {}
         north: dict[int, int] = {}
-        for k in order:
-            d = dist[k]
+        for k, d in dist.items():
             i, j = divmod(k, n_y)
             if i + 1 < n_x and k + n_y in dist and rows.is_open(j, i):
                 grow, width = dist[k + n_y] - d, xs[i + 1] - xs[i]
