@@ -150,7 +150,7 @@ def configure(
     for formulation in chosen_formulations:
         if formulation not in FORMULATIONS:
             raise InputError(f"unknown formulation '{formulation}'; choose one of: {', '.join(FORMULATIONS)}")
-    baseline_name = REFERENCE if baseline == REFERENCE else get_backend(baseline).name
+    baseline_name = REFERENCE if baseline == REFERENCE else solver_name(baseline)
     if baseline_name not in usable:
         raise InputError(f"the baseline solver '{baseline}' must be one of the solvers run: {', '.join(usable)}")
     limit = preset.time_limit if time_limit is None else time_limit

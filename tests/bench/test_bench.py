@@ -163,3 +163,11 @@ def test_straightforward_z3_model_finds_the_planners_optimum(family: str, size: 
 def test_straightforward_z3_model_refuses_other_missions() -> None:
     row = bench.run_one("pickdrop", 1, bench.REFERENCE, "tight", 20.0)
     assert row["status"] == "error" and "F GoTo(goal)" in row["message"]
+
+
+def test_auto_can_be_the_baseline() -> None:
+    """`--baseline auto` compares against the default rule (it was an internal error)."""
+    config = bench.configure("quick", ["seed"], None, ["auto", "cpsat"], None, None, "auto", lambda _msg: None)
+    assert config.baseline == "auto"
+    with pytest.raises(bench.InputError, match="must be one of the solvers run"):
+        bench.configure("quick", ["seed"], None, ["cpsat"], None, None, "auto", lambda _msg: None)
