@@ -85,3 +85,62 @@ def test_mutated_inputs_get_a_message_and_exit_0_or_2(tmp_path, which: str) -> N
         assert "internal error" not in done.stderr and "Traceback" not in done.stderr, f"case {case}: {done.stderr}"
         assert done.returncode == 0 or done.stderr.startswith("error: "), f"case {case}: {done.stderr}"
     assert outcomes.get(2, 0) > CASES // 4  # the mutations do break things: the test exercises the errors
+
+
+PLAN_WORLD = """\
+workspace: {x: [0, 6000], y: [0, 4000], walls: true}
+robot: {start: [500, 500], size: 400, margin: 20}
+objects:
+  - {id: 1, position: [3000, 3000], approach: [0, 180]}
+  - {id: 2, position: [4500, 1000], size: 300, blocks: true}
+obstacles:
+  - {x: [1500, 2000], y: [0, 2500]}
+regions:
+  z: {x: [3500, 4000], y: [2000, 3500]}
+  k: {x: [2500, 3000], y: [500, 1500], keep_out: true}
+  lab: {x: [5000, 6000], y: [3000, 4000]}
+locations: {dock: [1000, 3500]}
+"""
+PLAN_ATOMS = [
+    "in(z)", "in(lab)", "GoTo(dock)", "GoHome", "home", "PickUp[1]", "DropOff[1]", "DropOff[1, dock]",
+    "carrying[1]", "PickUp[2]", "DropOff[2, (5500, 500)]", "theta = 90", "x <= 3000", "y >= 2000",
+    "next(x) - x <= 2500", "obj[1].x >= 2000",
+]  # fmt: skip
+
+
+def _mission(rng: random.Random, depth: int = 0) -> str:
+    if depth >= 3 or rng.random() < 0.3:
+        return rng.choice(PLAN_ATOMS)
+    bound = rng.choice(["", "", "[0,3]", "[1,4]"])
+    kind = rng.randrange(7)
+    if kind == 0:
+        return f"!({_mission(rng, depth + 1)})"
+    if kind == 1:
+        return f"F{bound} ({_mission(rng, depth + 1)})"
+    if kind == 2:
+        return f"G{bound} ({_mission(rng, depth + 1)})"
+    if kind == 3:
+        return f"G !through({rng.choice(['z', 'lab'])}) & {_mission(rng, depth + 1)}"
+    if kind == 4:
+        return f"{rng.choice(['PickUp[1]', 'GoTo(dock)'])} U{rng.choice(['', '[1,3]'])} ({_mission(rng, depth + 1)})"
+    operator = rng.choice(["&", "|", "->", "U"])
+    return f"({_mission(rng, depth + 1)}) {operator} ({_mission(rng, depth + 1)})"
+
+
+def test_planned_random_missions_pass_the_checker_or_say_why(tmp_path) -> None:
+    """Random missions on a world with walls, a margin, a keep-out region and a blocking box: every run
+    ends in a checked plan (0), a "no plan" (1), or a limit (3) — never a plan the checker refuses (4),
+    never an internal error. The encoder and the checker are written apart; this is where they meet."""
+    rng = random.Random("itmp-plan")
+    spec, world = tmp_path / "m.ltl", tmp_path / "w.yaml"
+    world.write_text(PLAN_WORLD)
+    outcomes: dict[int, int] = {}
+    for case in range(max(10, CASES // 5)):
+        text = "F GoHome & " + _mission(rng) if rng.random() < 0.5 else _mission(rng)
+        spec.write_text(text + "\n")
+        done = run_itmp("plan", spec, world, "--time-limit", "2", "--max-horizon", "6", "-q", "--no-timing")
+        outcomes[done.returncode] = outcomes.get(done.returncode, 0) + 1
+        refused = done.returncode == 2 and "can only be required false" in done.stderr  # through, negated twice
+        assert done.returncode in (0, 1, 3) or refused, f"case {case}: {text}\nexit {done.returncode}\n{done.stderr}"
+        assert "internal error" not in done.stderr, f"case {case}: {text}\n{done.stderr}"
+    assert outcomes.get(0, 0) >= 5 and outcomes.get(1, 0) >= 3, outcomes  # both answers were exercised
