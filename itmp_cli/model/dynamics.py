@@ -71,11 +71,12 @@ class State:
         """Objects lie still unless carried; a carried one is in front of the robot; pick-up and drop-off
         need the robot posed in front of the object, facing it from an allowed heading; one load at a time."""
         m, w, K = self.model, self.world, self.K
-        ws, c = w.workspace, w.robot.clearance
+        ws = w.workspace
         self.carry = {j: [m.binary(f"carry_{j}_{k}") for k in range(K + 1)] for j in self.objects}
         for j in self.objects:
             o = w.object(j)
             offsets = [w.front_offset(j, t) for t in self.headings]
+            c = (w.robot.size + (o.size or 0.0)) / 2  # a carried object lies this far ahead of a pose in the workspace
             px, py = o.position
             self.ox[j] = [m.var(f"obj_{j}_x_{k}", min(ws.x.lo - c, px), max(ws.x.hi + c, px)) for k in range(K + 1)]
             self.oy[j] = [m.var(f"obj_{j}_y_{k}", min(ws.y.lo - c, py), max(ws.y.hi + c, py)) for k in range(K + 1)]

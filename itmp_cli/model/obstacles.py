@@ -19,10 +19,6 @@ class Obstacles:
     def __init__(self, model: Model, world: World, state: State, auxiliaries: Auxiliaries):
         self.model, self.world, self.state, self.auxiliaries = model, world, state, auxiliaries
         self.rects: dict[str, Rect] = dict(world.inflated_obstacles())
-        # A blocking object the mission never names never moves: an obstacle like the others.
-        for obj in world.objects:
-            if obj.blocks and obj.id not in state.objects:
-                self.rects[f"object {obj.id}"] = world.body_box(obj.id, obj.position)
         self.active: set[str] = set()
         """Obstacles whose side-rule rows are in the model."""
 

@@ -54,7 +54,9 @@ class HorizonSolver:
 
     def encode(self, horizon: int) -> Encoding:
         started = time.perf_counter()
-        encoding = Encoding(self.mission.formula, self.world, horizon, sorted(self.mission.objects()), self.request.formulation)
+        # Blocking objects are modelled even where the mission does not name them: moving one out of the way is a plan.
+        movable = self.mission.objects() | {o.id for o in self.world.objects if o.blocks}
+        encoding = Encoding(self.mission.formula, self.world, horizon, sorted(movable), self.request.formulation)
         self.build_ms += (time.perf_counter() - started) * 1000
         return encoding
 

@@ -19,7 +19,7 @@ BOXES = {
     "workspace": {"x": [-1000, 5000], "y": [-2000, 2000]},
     "robot": {"start": [0, 0], "size": 200},
     "objects": [
-        {"id": 1, "position": [2000, 0], "size": 400, "blocks": True},
+        {"id": 1, "position": [2000, 0], "size": 400, "blocks": True, "approach": [180]},
         {"id": 2, "position": [3000, 1000], "size": 200, "blocks": True, "approach": [0]},
     ],
     "locations": {"goal": [4000, 0]},
@@ -32,8 +32,9 @@ def plan(text: str, data: dict = BOXES, **options):
 
 
 @pytest.mark.parametrize("solver", ["cpsat", "highs"])
-def test_the_robot_goes_round_a_box_it_does_not_handle(solver: str) -> None:
-    """Box 1's footprint 400 plus half the robot, 100: a detour of 300 each way off the straight line."""
+def test_the_robot_goes_round_a_box(solver: str) -> None:
+    """Box 1's footprint 400 plus half the robot, 100: a detour of 300 each way off the straight line.
+    (It can only be taken from the far side, heading 180, so carrying it along saves nothing.)"""
     result, _ = plan("F GoTo(goal)", solver=solver)
     assert result.objective_value == pytest.approx(4600)
     without = copy.deepcopy(BOXES)
@@ -67,6 +68,16 @@ def test_a_moved_box_blocks_where_it_was_put() -> None:
     bad.pop("tasks", None)
     kinds = [v.kind for v in verify_plan(parse_formula(mission), world, bad)]
     assert "collision" in kinds
+
+
+def test_a_box_in_the_way_may_be_carried_along() -> None:
+    """From the near side (heading 0) the robot picks box 1 up and carries it to the goal: 4000, not 4600,
+    though the mission never names the box."""
+    data = copy.deepcopy(BOXES)
+    data["objects"][0]["approach"] = [0]
+    result, _ = plan("F GoTo(goal)", data, solver="cpsat")
+    assert result.objective_value == pytest.approx(4000)
+    assert "PickUp" in [w.primitive for w in result.waypoints]
 
 
 def test_standing_on_a_box_is_a_collision() -> None:
