@@ -83,9 +83,19 @@ def _solver_name(name: str) -> str:
         raise typer.BadParameter(str(e)) from None
 
 
-def _load(spec: Path, world_path: Path | None, quiet: bool, foresee: bool = False) -> tuple[ast.Mission, World | None]:
-    """The mission and the world, references checked, warnings said; ``foresee`` also warns of the parts
-    that cannot hold in the world (``itmp plan`` says them as the reasons of its "no plan" instead)."""
+_MARGIN = typer.Option(
+    None,
+    min=0,
+    help="Room kept beyond the robot's footprint from obstacles and walls, in world units (sets robot.margin; "
+    "give verify the margin the plan was made with).",
+)
+
+
+def _load(
+    spec: Path, world_path: Path | None, quiet: bool, foresee: bool = False, margin: float | None = None
+) -> tuple[ast.Mission, World | None]:
+    """The mission and the world (with ``--margin`` applied), references checked, warnings said; ``foresee``
+    also warns of what cannot hold in the world (``itmp plan`` says it as the reasons of its "no plan")."""
     from .check.diagnose import check_references, warnings_for
     from .spec import load_formula
     from .world import load_world
@@ -94,6 +104,8 @@ def _load(spec: Path, world_path: Path | None, quiet: bool, foresee: bool = Fals
     world = None
     if world_path is not None:
         world = load_world(world_path)
+        if margin is not None:
+            world = world.with_margin(margin)
         check_references(mission, world, mission.text)
     if not quiet:
         for warning in warnings_for(mission, world, foresee):
@@ -185,9 +197,7 @@ def plan(
         "--progress",
         help="A line per horizon on stderr (horizon, status, best value, bound, time) even when stderr is no terminal.",
     ),
-    margin: float | None = typer.Option(
-        None, min=0, help="Room kept beyond the robot's footprint from obstacles and walls, in world units (robot.margin)."
-    ),
+    margin: float | None = _MARGIN,
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
@@ -213,9 +223,7 @@ def plan(
         for target, option in ((output, "-o"), (export_model, "--export-model")):
             _check_writable(target, option)  # before the solve, not after it
         started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
-        mission, w = _load(spec, world, quiet)
-        if margin is not None:
-            w = w.with_margin(margin)
+        mission, w = _load(spec, world, quiet, margin=margin)
         request = Request(
             objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
         )
@@ -261,13 +269,14 @@ def check(
     parens: bool = typer.Option(
         False, "--parens", help="Print the formula fully parenthesised: every operator's operands grouped."
     ),
+    margin: float | None = _MARGIN,
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Parse and validate; print the normalised formula."""
     from .spec import format_formula
 
     with _reported():
-        mission, _ = _load(spec, world, quiet, foresee=True)
+        mission, _ = _load(spec, world, quiet, foresee=True, margin=margin)
         typer.echo(format_formula(mission.formula, parens=parens))
 
 
@@ -280,6 +289,7 @@ def verify(
         metavar="PLAN.json",
         help="A plan as written by 'itmp plan --format json', or a plain trace: only its waypoints (docs/output.md).",
     ),
+    margin: float | None = _MARGIN,
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
 ) -> None:
     """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid), and
@@ -288,7 +298,7 @@ def verify(
     from .spec import format_number
 
     with _reported():
-        mission, w = _load(spec, world, quiet)
+        mission, w = _load(spec, world, quiet, margin=margin)
         try:
             data = json.loads(plan_file.read_text(encoding="utf-8"))
         except OSError as e:

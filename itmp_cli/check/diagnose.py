@@ -72,7 +72,8 @@ def warnings_for(mission: ast.Mission, world: World | None = None, foresee: bool
     if foresee and world is not None and not isinstance(mission.formula, ast.Task):
         fatal = certain_failures(mission, world)
         found.extend(f"{mission.source}: {reason}, so no plan exists" for reason in fatal)
-        found.extend(f"{mission.source}: {r}" for r in _impossible_headings(mission, world).values() if r not in fatal)
+        facts = [*infeasibility_reasons(mission, world), *_impossible_headings(mission, world).values()]
+        found.extend(f"{mission.source}: {r}" for r in dict.fromkeys(facts) if r not in fatal)
     return found
 
 
@@ -133,6 +134,7 @@ def certain_failures(mission: ast.Mission, world: World) -> list[str]:
     if impossible and _never(mission.formula, set(impossible)):
         found.extend(impossible.values())
     found.extend(_deadlines_too_near(mission.formula, world))
+    found.extend(_kept_out(mission.formula, world))
     return found
 
 
@@ -258,25 +260,96 @@ def _holds_with_heading(relation: ast.Relation, world: World, heading: float) ->
 
 
 def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
-    """``F[a,b] GoTo(p)`` (or ``in(r)``, ``at(p)``, ``home``) as a conjunct, with p more steps away than b."""
-    from ..oracle.links import fewest_steps_to  # numpy: only for missions with such a deadline
+    """A place the mission must reach by a deadline, as a conjunct (``F[a,b] GoTo(p)``, ``φ U[a,b] in(r)``,
+    ``at(p)``, ``home``), more steps away than the deadline; or a place it must reach at all
+    (``F in(r)``), that no steps reach."""
+    from ..oracle.links import UNREACHABLE, fewest_steps_to  # numpy: only for missions with such a place
 
     reasons = []
     obstacles = [r for _, r in world.inflated_obstacles()]
     for part in _conjuncts(formula):
-        if not (isinstance(part, ast.Eventually) and part.bound is not None):
-            continue
-        place = _place_of(part.arg, world)
+        match part:
+            case ast.Eventually(target, bound) | ast.Until(_, target, bound) if not _is_task_chain(part):
+                place = _place_of(target, world)
+            case _:
+                continue
         if place is None:
             continue
-        most = max(part.bound.hi, SEARCHED_STEPS)
+        deadline = None if bound is None else bound.hi
+        most = SEARCHED_STEPS if deadline is None else max(deadline, SEARCHED_STEPS)
         needed = fewest_steps_to(world.robot.start, place, world.workspace, obstacles, most)
-        if needed is not None and needed > part.bound.hi:
+        if needed == UNREACHABLE and isinstance(target, ast.Task):
+            continue  # a task that can never complete has its own reason (infeasibility_reasons)
+        if needed == UNREACHABLE:
+            reasons.append(
+                f"{format_formula(target)} can never hold: no steps from the start reach it (walled off, or inside the clearance of obstacles)"
+            )
+        elif needed is not None and deadline is not None and needed > deadline:
             count = f"more than {most}" if needed > most else f"at least {needed}"
             reasons.append(
-                f"{format_formula(part.arg)} needs {count} steps from the start (straight steps that keep the "
-                f"side rule), but {format_formula(part)} allows {part.bound.hi}"
+                f"{format_formula(target)} needs {count} steps from the start (straight steps that keep the "
+                f"side rule), but {format_formula(part)} allows {deadline}"
             )
+    reasons.extend(_chain_windows_too_short(formula, world, obstacles))
+    return reasons
+
+
+def _chain_windows_too_short(formula: ast.Formula, world: World, obstacles: list) -> list[str]:
+    """``PickUp[j] U[a,b] DropOff[j, p]`` as a conjunct (or under F): the first pick-up finds j where the
+    world puts it, and the drop at p needs the GoTo steps between the two poses plus the drop itself."""
+    from ..oracle.links import UNREACHABLE, fewest_steps_to
+
+    reasons = []
+    for part in _conjuncts(formula):
+        chain = part.arg if isinstance(part, ast.Eventually) and part.bound is None else part
+        if not (_is_task_chain(chain) and chain.bound is not None and isinstance(chain.left, ast.PickUp)):
+            continue
+        drop = chain.right.left if _is_task_chain(chain.right) else chain.right
+        if not (isinstance(drop, ast.DropOff) and drop.obj == chain.left.obj and drop.target is not None):
+            continue
+        obj = chain.left.obj
+        picks = [p for _, p in world.poses_in_front(obj, world.object(obj).position)]
+        drops = [p for _, p in world.poses_in_front(obj, world.point(ast.place(drop.target)))]
+        found = [
+            fewest_steps_to(p, (q[0], q[0], q[1], q[1]), world.workspace, obstacles, chain.bound.hi) for p in picks for q in drops
+        ]
+        if None in found or not found or min(found) >= UNREACHABLE:  # an unreachable pose has its own reason
+            continue
+        needed = min(found) + 1  # and the drop-off step itself
+        if needed > chain.bound.hi:
+            reasons.append(
+                f"{format_formula(drop)} needs at least {needed} steps after {format_formula(chain.left)} (the GoTo steps "
+                f"between their poses and the drop itself), but the window [{chain.bound.lo}, {chain.bound.hi}] allows {chain.bound.hi}"
+            )
+    return reasons
+
+
+def _is_task_chain(f: ast.Formula) -> bool:
+    return isinstance(f, ast.Until) and isinstance(f.left, ast.Task)
+
+
+def _kept_out(formula: ast.Formula, world: World) -> list[str]:
+    """A place the mission must reach (a conjunct ``F ...``) inside a region it keeps out of (a conjunct
+    ``G !in(r)``, or ``G !through(r)`` for a point in r's interior)."""
+    parts = _conjuncts(formula)
+    outside = {p.arg.arg.region: "in" for p in parts if _always_outside(p)}
+    outside |= {
+        p.arg.arg.region: "through"
+        for p in parts
+        if isinstance(p, ast.Always) and p.bound is None and isinstance(p.arg, ast.Not) and isinstance(p.arg.arg, ast.Through)
+    }
+    reasons = []
+    for part in parts:
+        if not isinstance(part, ast.Eventually) or (place := _place_of(part.arg, world)) is None:
+            continue
+        for name, how in outside.items():
+            r = world.regions[name]
+            if how == "in":  # every point of the place in the closed region
+                inside = r.x.lo <= place[0] and place[1] <= r.x.hi and r.y.lo <= place[2] and place[3] <= r.y.hi
+            else:  # every point of the place in the open region: reaching it enters the interior
+                inside = r.x.lo < place[0] and place[1] < r.x.hi and r.y.lo < place[2] and place[3] < r.y.hi
+            if inside:
+                reasons.append(f"{format_formula(part.arg)} lies inside {name}, which 'G !{how}({name})' keeps the robot out of")
     return reasons
 
 

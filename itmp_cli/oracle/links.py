@@ -17,6 +17,8 @@ import numpy as np
 from ..world import Rect
 from .geometry import Pt
 
+UNREACHABLE = 10**9
+"""The answer for a place that no number of steps reaches (walled off, or inside the clearance)."""
 MAX_NODES = 4_000
 """Larger grids are not searched (the search is quadratic in the nodes): the answer is then None."""
 
@@ -27,7 +29,7 @@ Place = tuple[float, float, float, float]
 
 def fewest_steps_to(start: Pt, place: Place, workspace: Rect, obstacles: Sequence[Rect], most: int) -> int | None:
     """The fewest steps from ``start`` to a point of ``place``, if at most ``most``; ``most + 1`` when more
-    are needed or the place cannot be reached at all; None when the grid is too large to search."""
+    are needed; UNREACHABLE when no number of steps reaches it; None when the grid is too large to search."""
     x_lo, x_hi, y_lo, y_hi = place
     xs = _lines(workspace.x.lo, workspace.x.hi, [start[0], x_lo, x_hi], [(r.x.lo, r.x.hi) for r in obstacles])
     ys = _lines(workspace.y.lo, workspace.y.hi, [start[1], y_lo, y_hi], [(r.y.lo, r.y.hi) for r in obstacles])
@@ -41,9 +43,11 @@ def fewest_steps_to(start: Pt, place: Place, workspace: Rect, obstacles: Sequenc
     goal = (px >= x_lo) & (px <= x_hi) & (py >= y_lo) & (py <= y_hi) & ~inside
     origin = int(np.flatnonzero((px == start[0]) & (py == start[1]))[0])
     if inside[origin]:
-        return most + 1
+        return UNREACHABLE
     if goal[origin]:
         return 0
+    if not goal.any():
+        return UNREACHABLE
     seen = inside.copy()
     seen[origin] = True
     frontier = [origin]
@@ -56,7 +60,7 @@ def fewest_steps_to(start: Pt, place: Place, workspace: Rect, obstacles: Sequenc
             return steps
         frontier = np.flatnonzero(reached).tolist()
         if not frontier:
-            break
+            return UNREACHABLE
         seen |= reached
     return most + 1
 

@@ -147,7 +147,7 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         raise no_plan(
             horizons.mission,
             horizons.world,
-            f"no plan satisfies the mission within {scope} (steps keep to the side rule of docs/encoding.md)",
+            f"no plan satisfies the mission within {scope}",
             more,
         )
     raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan")

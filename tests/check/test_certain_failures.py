@@ -22,8 +22,14 @@ MAZE = {
         {"name": "w3", "x": [34, 36], "y": [0, 90]},
         {"name": "w4", "x": [46, 48], "y": [10, 100]},
     ],
-    "regions": {"start_zone": {"x": [0, 8], "y": [0, 8]}, "far": {"x": [90, 100], "y": [0, 100]}},
-    "locations": {"goal": [80, 50], "dock1": [70, 20], "dock2": [70, 80]},
+    "regions": {
+        "start_zone": {"x": [0, 8], "y": [0, 8]},
+        "far": {"x": [90, 100], "y": [0, 100]},
+        "in_wall": {"x": [10, 12], "y": [20, 30]},
+        "past_w1": {"x": [14, 20], "y": [0, 100]},
+    },
+    "locations": {"goal": [80, 50], "dock1": [70, 20], "dock2": [70, 80], "corner": [2, 2]},
+    "objects": [{"id": 1, "position": [5, 50], "approach": [90]}],
 }
 WORLD = World.model_validate(MAZE)
 
@@ -43,6 +49,11 @@ def failures(text: str) -> list[str]:
         ("(GoTo(dock1) | GoTo(dock2)) U GoHome", "task atoms hold only at the instant a step ends"),
         ("x >= 50 U GoTo(goal)", "'x >= 50 U GoTo(goal)' is false at instant 0"),
         ("Y true", "'Y true' is false at instant 0"),
+        ("F in(in_wall)", "in(in_wall) can never hold: no steps from the start reach it"),
+        ("F GoTo(corner) & G !through(start_zone)", "GoTo(corner) lies inside start_zone, which 'G !through(start_zone)'"),
+        ("F GoTo(goal) & G !in(far) & F in(far)", "in(far) lies inside far, which 'G !in(far)' keeps the robot out of"),
+        ("y >= 0 U[0,1] in(past_w1)", "in(past_w1) needs at least 2 steps from the start"),
+        ("PickUp[1] U[1,2] DropOff[1, goal]", "DropOff[1, goal] needs at least"),
     ],
 )
 def test_each_certain_failure_is_named(text: str, reason: str) -> None:
@@ -94,7 +105,20 @@ OPEN_ROOM = World.model_validate(
         "locations": {"p": [7, 7]},
     }
 )
-ATOMS = ["in(z)", "in(w)", "at(p)", "GoTo(p)", "GoHome", "home", "theta = 90", "theta = 45", "theta = 0", "x <= 2", "y >= 6"]
+ATOMS = [
+    "in(z)",
+    "in(w)",
+    "at(p)",
+    "GoTo(p)",
+    "GoHome",
+    "home",
+    "theta = 90",
+    "theta = 45",
+    "theta = 0",
+    "x <= 2",
+    "y >= 6",
+    "through(w)",
+]
 
 
 def _formulas():
