@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from ..spec import ast
 from ..world import World
-from .geometry import Pt, chain_cost
+from .geometry import Pt, chain_cost, manhattan_distance_to_box
 
 
 @dataclass(frozen=True)
@@ -103,8 +103,9 @@ def reach_bound(formula: ast.Formula, world: World) -> float:
     robot reach: ``F in(b)`` costs at least the distance from the start to ``b``, ``F (in(a) & F in(b))``
     the distance to ``a`` plus the gap from ``a`` to ``b``; ``&`` takes the larger, ``|`` the smaller.
 
-    Distances ignore obstacles (so they are bounds, weaker than the exact chain costs above); places are
-    exact as the encoder enforces them (a point, a region, a half-plane of one coordinate).
+    From the start to a point or a region the distance is exact among the obstacles; from one place to the
+    next (and to a half-plane) it ignores them, so it is a bound, weaker than the exact chain costs above.
+    Places are exact as the encoder enforces them (a point, a region, a half-plane of one coordinate).
     """
     x, y = world.robot.start
     return _lower(formula, (x, x, y, y), world)
@@ -114,14 +115,14 @@ def _lower(f: ast.Formula, origin: Box, world: World) -> float:
     """Length the robot, somewhere in ``origin`` now, must still drive for ``f`` to hold now."""
     place = _place(f, world)
     if place is not None:
-        return _gap(origin, place)
+        return _distance(origin, place, world)
     match f:
         case ast.And(left, right):
             best = max(_lower(left, origin, world), _lower(right, origin, world))
             for here, rest in ((left, right), (right, left)):
                 pinned = _place(here, world)
                 if pinned is not None:  # the robot is in ``pinned`` now: the rest is driven from there
-                    best = max(best, _gap(origin, pinned) + _lower(rest, pinned, world))
+                    best = max(best, _distance(origin, pinned, world) + _lower(rest, pinned, world))
             return best
         case ast.Or(left, right):
             return min(_lower(left, origin, world), _lower(right, origin, world))
@@ -133,7 +134,7 @@ def _lower(f: ast.Formula, origin: Box, world: World) -> float:
             pinned = _place(left, world)
             if pinned is None:
                 return _lower(right, origin, world)
-            return _gap(origin, pinned) + _lower(right, pinned, world)
+            return _distance(origin, pinned, world) + _lower(right, pinned, world)
         case ast.Until(_, right, _):
             return _lower(right, origin, world)
     return 0.0
@@ -179,6 +180,23 @@ def _half_plane(f: ast.Relation) -> Box | None:
     if f.op == "=":
         lo = hi = value
     return (lo, hi, -math.inf, math.inf) if term.var.name == "x" else (-math.inf, math.inf, lo, hi)
+
+
+def _distance(origin: Box, place: Box, world: World) -> float:
+    """Between a point and a bounded box (either way round: the distance is symmetric), the exact distance
+    among the obstacles; between two boxes, or to a half-plane, the distance ignoring them."""
+    gap = _gap(origin, place)
+    if not all(map(math.isfinite, origin + place)):
+        return gap
+    if origin[0] == origin[1] and origin[2] == origin[3]:
+        point, box = (origin[0], origin[2]), place
+    elif place[0] == place[1] and place[2] == place[3]:
+        point, box = (place[0], place[2]), origin
+    else:
+        return gap
+    obstacles = [r for _, r in world.inflated_obstacles()]
+    exact = manhattan_distance_to_box(point, box, world.workspace, obstacles)
+    return gap if exact is None else max(gap, exact)
 
 
 def _gap(a: Box, b: Box) -> float:

@@ -44,6 +44,33 @@ def manhattan_shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Seq
     return _shortest_path(start, goal, workspace, obstacles, "manhattan")
 
 
+MAX_BOX_TARGETS = 400
+"""A box whose edges cross more grid lines than this is not measured exactly (the search settles every target)."""
+
+
+def manhattan_distance_to_box(
+    start: Pt, box: tuple[float, float, float, float], workspace: Rect, obstacles: Sequence[Rect]
+) -> float | None:
+    """The exact L1 distance from ``start`` to the nearest point of the closed box (x_lo, x_hi, y_lo, y_hi)
+    among the obstacles; 0 inside it; None when it cannot be measured (unreachable, or too many targets).
+
+    Exact on the grid's nodes: the box's corners are terminals, so its edges are grid lines, and the
+    sliding argument of ``_HananGrid`` moves a path's last stretch to a node on the box's boundary."""
+    x_lo, x_hi, y_lo, y_hi = box
+    origin = _as_point(start)
+    if x_lo <= origin[0] <= x_hi and y_lo <= origin[1] <= y_hi:
+        return 0.0
+    corners = [(x, y) for x in (x_lo, x_hi) for y in (y_lo, y_hi) if workspace.contains((x, y))]
+    grid = _HananGrid([origin, *corners], workspace, obstacles)
+    edge = [(x, y) for x in grid.xs if x_lo <= x <= x_hi for y in (y_lo, y_hi)]
+    edge += [(x, y) for y in grid.ys if y_lo <= y <= y_hi for x in (x_lo, x_hi)]
+    targets = sorted({p for p in edge if free(p, workspace, obstacles)})
+    if not targets or len(targets) > MAX_BOX_TARGETS or not free(origin, workspace, obstacles):
+        return None
+    found = grid.search({origin: 0.0}, targets)
+    return min((cost for cost, _ in found.values()), default=None)
+
+
 def euclidean_shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Sequence[Rect]) -> Path | None:
     """The exact shortest straight-line (L2) path, or None if an end is not free or the goal is unreachable."""
     return _shortest_path(start, goal, workspace, obstacles, "euclidean")

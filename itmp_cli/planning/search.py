@@ -28,7 +28,8 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     """The plan of the fixed horizon, or of the best horizon up to ``max_horizon``.
 
     Raised from the smallest feasible horizon while the optimum improves, and then for as many
-    horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``); never
+    horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``), one more
+    while the plan is above the geometric bound; never
     beyond the formula's temporal reach, where no horizon can do better. Reaching that instant with a
     proven answer makes the plan globally optimal.
     """
@@ -72,7 +73,10 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             if status is Status.FEASIBLE and horizons.solving.deadline is not None:  # a limit left this horizon unproven
                 cut_short = horizon
                 break
-            if horizon - best.encoding.K >= wait:
+            # A gap to the geometric bound is a sign a detour plan is standing in for a shorter one that needs
+            # more steps (a wall with a gap to thread): one horizon more before giving up.
+            gap = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
+            if horizon - best.encoding.K >= wait + gap:
                 break
             continue
         best = current

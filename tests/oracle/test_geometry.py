@@ -21,6 +21,7 @@ from itmp_cli.oracle.geometry import (
     chain_cost,
     euclidean_shortest_path,
     free,
+    manhattan_distance_to_box,
     manhattan_shortest_path,
 )
 from itmp_cli.world import Interval, Rect, load_world
@@ -289,3 +290,18 @@ def test_chain_cost_is_the_best_combination_of_legs(
         assert cost is None
     else:
         assert cost == pytest.approx(min(leg_lengths), abs=1e-6)
+
+
+@random_worlds
+@given(integer_worlds(size=30), st.integers(0, 8), st.integers(0, 8))
+def test_distance_to_a_box_matches_unit_grid_search(world: tuple[Rect, list[Rect], Pt, Pt], width: int, height: int) -> None:
+    """The exact distance to the nearest point of a box (the reach bound's): against the breadth-first
+    distances to every integer point of the box, which on integer worlds include a nearest one."""
+    workspace, obstacles, start, corner = world
+    x_lo, y_lo = int(corner[0]), int(corner[1])
+    x_hi, y_hi = min(x_lo + width, 30), min(y_lo + height, 30)
+    points = [(x, y) for x in range(x_lo, x_hi + 1) for y in range(y_lo, y_hi + 1) if free((x, y), workspace, obstacles)]
+    distances = [unit_grid_distance((int(start[0]), int(start[1])), p, workspace, obstacles) for p in points]
+    reachable = [d for d in distances if d is not None]
+    expected = float(min(reachable)) if reachable else None
+    assert manhattan_distance_to_box(start, (x_lo, x_hi, y_lo, y_hi), workspace, obstacles) == expected
