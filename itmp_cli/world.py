@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import difflib
+import itertools
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -105,8 +107,13 @@ class Region(Rect):
     """An obstacle for the path (inflated like one) that the mission may still name as a region."""
 
 
+ROBOT_ID = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+"""A robot id is a name of the mission language, so that ``PickUp[1]@r1`` can name it."""
+
+
 class Robot(_Strict):
     name: str = "robot"
+    """The robot's id, which missions qualify atoms with (``GoHome@r1``); ``id`` in a ``robots`` entry."""
     start: Point2
     heading: Coordinate = 0.0
     home: Point2 | None = None
@@ -122,6 +129,25 @@ class Robot(_Strict):
     @property
     def home_point(self) -> tuple[float, float]:
         return self.home if self.home is not None else self.start
+
+    @field_validator("name")
+    @classmethod
+    def _spellable(cls, value: str) -> str:
+        if not ROBOT_ID.fullmatch(value):
+            raise ValueError(f"a robot id is a name (letters, digits, _; not starting with a digit), got '{value}'")
+        return value
+
+
+class FleetRobot(Robot):
+    """One robot of a ``robots`` list: the same fields, its id given as ``id``."""
+
+    name: str = Field(validation_alias="id")
+
+
+def apart(a: tuple[float, float], b: tuple[float, float], gap: float) -> bool:
+    """Whether two reference points are separated along one axis by ``gap`` (two robots' footprints do
+    not overlap): the rule between robots, docs/semantics.md."""
+    return abs(a[0] - b[0]) >= gap or abs(a[1] - b[1]) >= gap
 
 
 class WorldObject(_Strict):
@@ -155,14 +181,39 @@ class Obstacle(Rect):
 
 class World(_Strict):
     workspace: Workspace
-    robot: Robot
+    robot: Robot | None = None
+    """The one-robot shorthand; ``robots`` lists several. Code reads ``robots`` for both."""
+    fleet: tuple[FleetRobot, ...] = Field((), validation_alias="robots")
     objects: tuple[WorldObject, ...] = ()
     obstacles: tuple[Obstacle, ...] = ()
     locations: dict[str, Point2] = {}
     regions: dict[str, Region] = {}
 
+    @property
+    def robots(self) -> tuple[Robot, ...]:
+        """Every robot of the world, in file order: a one-robot world is a world of one."""
+        return (self.robot,) if self.robot is not None else self.fleet
+
+    def robot_named(self, name: str) -> Robot:
+        for r in self.robots:
+            if r.name == name:
+                return r
+        raise KeyError(name)
+
     @model_validator(mode="after")
     def _consistent(self) -> World:
+        if (self.robot is None) == (not self.fleet):
+            raise FieldProblem(
+                ("robot",) if self.robot is not None else (),
+                "give either robot: {...} (one robot) or robots: [{id: ..., ...}, ...], not both"
+                if self.robot is not None
+                else "missing key 'robot' (or 'robots', a list of robots each with an id)",
+            )
+        ids: dict[str, int] = {}
+        for i, r in enumerate(self.fleet):
+            if r.name in ids:
+                raise FieldProblem(("robots", i, "id"), f"duplicate robot id '{r.name}'")
+            ids[r.name] = i
         seen_ids: set[int] = set()
         for i, o in enumerate(self.objects):
             if o.id in seen_ids:
@@ -181,23 +232,45 @@ class World(_Strict):
             first_with[key] = i
         if HOME in self.locations:
             raise FieldProblem(("locations", HOME), f"'{HOME}' is reserved for the robot's home; set robot.home instead")
-        points = [(("robot", "start"), self.robot.start)]
-        if self.robot.home is not None:
-            points.append((("robot", "home"), self.robot.home))
+        for where, robot in self._robot_fields():
+            self._check_robot(where, robot)
+        for field in ("start", "home_point"):
+            for (wa, a), (wb, b) in itertools.combinations(self._robot_fields(), 2):
+                pa, pb = getattr(a, field), getattr(b, field)
+                if not apart(pa, pb, (a.size + b.size) / 2):
+                    key = "start" if field == "start" else ("home" if b.home is not None else "start")
+                    raise FieldProblem(
+                        wb + (key,),
+                        f"robot '{b.name}' {'starts' if field == 'start' else 'has its home'} at {format_point(pb)}, "
+                        f"overlapping robot '{a.name}' at {format_point(pa)}: keep them {(a.size + b.size) / 2:g} apart "
+                        "along x or y",
+                    )
+        return self
+
+    def _robot_fields(self) -> list[tuple[tuple[str | int, ...], Robot]]:
+        """Each robot with where it is written (``robot`` or ``robots[i]``), for messages."""
+        if self.robot is not None:
+            return [(("robot",), self.robot)]
+        return [(("robots", i), r) for i, r in enumerate(self.fleet)]
+
+    def _check_robot(self, where: tuple[str | int, ...], robot: Robot) -> None:
+        """A robot's start and home inside the workspace and out of every obstacle inflated by its clearance."""
+        points = [(where + ("start",), robot.start)]
+        if robot.home is not None:
+            points.append((where + ("home",), robot.home))
         for i, o in enumerate(self.objects):
-            if o.blocks and self.body_box(o.id, o.position).strictly_contains(self.robot.start):
+            if o.blocks and self.body_box(o.id, o.position, robot).strictly_contains(robot.start):
                 raise FieldProblem(("objects", i, "position"), f"object {o.id} blocks and lies under the robot's start")
         for loc, p in points:
             if not self.workspace.contains(p):
                 raise FieldProblem(loc, f"{format_point(p)} lies outside the workspace")
-            for key, rect in self.inflated_obstacles():
+            for key, rect in self.inflated_obstacles(robot):
                 if rect.strictly_contains(p):
                     raise FieldProblem(
                         loc,
                         f"{format_point(p)} lies inside {self.describe_obstacle(key)} inflated by the robot's clearance "
-                        f"{self.robot.clearance:g}",
+                        f"{robot.clearance:g}",
                     )
-        return self
 
     # ---- derived facts the encoder and the checker both need
     def object(self, obj_id: int) -> WorldObject:
@@ -208,27 +281,30 @@ class World(_Strict):
 
     def headings(self) -> tuple[float, ...]:
         """The finite set of headings a pose can take: the four axes, the start and all approaches."""
-        hs = {normalise_heading(self.robot.heading), *DEFAULT_APPROACH}
+        hs = {*(normalise_heading(r.heading) for r in self.robots), *DEFAULT_APPROACH}
         for o in self.objects:
             hs.update(o.approach)
         return tuple(sorted(hs))
 
-    def point(self, target: tuple[float, float] | str) -> tuple[float, float]:
-        """Coordinates of a literal point or a named location (``home`` is the robot's home)."""
+    def point(self, target: tuple[float, float] | str, robot: Robot | None = None) -> tuple[float, float]:
+        """Coordinates of a literal point or a named location (``home`` is the robot's home: the given
+        robot's, else the first's)."""
         if isinstance(target, str):
-            return self.robot.home_point if target == HOME else self.locations[target]
+            return (robot or self.robots[0]).home_point if target == HOME else self.locations[target]
         return target
 
-    def front_offset(self, obj_id: int, heading: float) -> tuple[float, float]:
+    def front_offset(self, obj_id: int, heading: float, robot: Robot | None = None) -> tuple[float, float]:
         """Where the robot holds object ``obj_id``, from its reference point: half its side ahead, plus half
         the object's side when the object has a size (the robot's front touches the object)."""
-        return pose_offset(self.robot.size + (self.object(obj_id).size or 0.0), heading)
+        return pose_offset((robot or self.robots[0]).size + (self.object(obj_id).size or 0.0), heading)
 
-    def poses_in_front(self, obj_id: int, target: tuple[float, float]) -> list[tuple[float, tuple[float, float]]]:
+    def poses_in_front(
+        self, obj_id: int, target: tuple[float, float], robot: Robot | None = None
+    ) -> list[tuple[float, tuple[float, float]]]:
         """(heading, reference point) of each pose facing ``target`` from one of the object's approach headings."""
         poses = []
         for heading in self.object(obj_id).approach:
-            dx, dy = self.front_offset(obj_id, heading)
+            dx, dy = self.front_offset(obj_id, heading, robot)
             poses.append((heading, (target[0] - dx, target[1] - dy)))
         return poses
 
@@ -247,13 +323,15 @@ class World(_Strict):
             return f"the workspace's {key[len(WALL) :]} wall"
         return key
 
-    def blocking(self) -> list[tuple[str, Rect]]:
+    def blocking(self, robot: Robot | None = None) -> list[tuple[str, Rect]]:
         """What the robot's path keeps out of, uninflated: obstacles, keep-out regions, and the walls
-        (thin rectangles just outside the workspace, which its footprint then cannot cross)."""
+        (thin rectangles just outside the workspace, which its footprint then cannot cross; thicker than
+        the clearance of ``robot``, by default the largest)."""
         found: list[tuple[str, Rect]] = list(zip(self.obstacle_keys(), self.obstacles))
         found += [(KEEP_OUT + name, r) for name, r in sorted(self.regions.items()) if r.keep_out]
         if self.workspace.walls:
-            ws, t = self.workspace, 1.0 + self.robot.clearance
+            ws = self.workspace
+            t = 1.0 + (robot.clearance if robot is not None else max(r.clearance for r in self.robots))
             span_x, span_y = Interval(lo=ws.x.lo - t, hi=ws.x.hi + t), Interval(lo=ws.y.lo - t, hi=ws.y.hi + t)
             found += [
                 (WALL + "left", Rect(x=Interval(lo=ws.x.lo - t, hi=ws.x.lo), y=span_y)),
@@ -263,27 +341,31 @@ class World(_Strict):
             ]
         return found
 
-    def body_box(self, obj_id: int, at: tuple[float, float]) -> Rect:
+    def body_box(self, obj_id: int, at: tuple[float, float], robot: Robot | None = None) -> Rect:
         """The square the reference point keeps out of for a blocking object lying at ``at``: its footprint
         grown by half the robot's side (the margin is for obstacles and walls: objects are handled)."""
-        half = (self.object(obj_id).size or 0.0) / 2 + self.robot.size / 2
+        half = (self.object(obj_id).size or 0.0) / 2 + (robot or self.robots[0]).size / 2
         return Rect(x=Interval(lo=at[0] - half, hi=at[0] + half), y=Interval(lo=at[1] - half, hi=at[1] + half))
 
     def with_margin(self, margin: float) -> World:
         """The same world with the robot's margin set (``--margin``), validated again: a start that the
         larger clearance puts inside an obstacle is an error here too."""
-        data = self.model_dump()
-        data["robot"]["margin"] = margin
+        data = self.model_dump(exclude={"fleet"})
+        if self.robot is not None:
+            data["robot"]["margin"] = margin
+        else:
+            data["robots"] = [{**r.model_dump(exclude={"name"}), "id": r.name, "margin": margin} for r in self.fleet]
         try:
             return World.model_validate(data)
         except ValidationError as e:
             detail = "; ".join(str((err.get("ctx") or {}).get("error") or err["msg"]) for err in e.errors())
             raise WorldError(f"with --margin {margin:g}: {detail}") from None
 
-    def inflated_obstacles(self) -> list[tuple[str, Rect]]:
-        """(key, rectangle inflated by the clearance) per thing the path keeps out of (``blocking``); the keys
-        are unique (checked on loading)."""
-        return [(key, r.inflated(self.robot.clearance)) for key, r in self.blocking()]
+    def inflated_obstacles(self, robot: Robot | None = None) -> list[tuple[str, Rect]]:
+        """(key, rectangle inflated by the clearance of ``robot``, by default the first) per thing the path
+        keeps out of (``blocking``); the keys are unique (checked on loading)."""
+        robot = robot or self.robots[0]
+        return [(key, r.inflated(robot.clearance)) for key, r in self.blocking(robot)]
 
 
 def pose_offset(size: float, heading_deg: float) -> tuple[float, float]:
@@ -364,7 +446,9 @@ def _check_depth(text: str) -> None:
             depth -= 1
 
 
-_KNOWN_KEYS = sorted({name for model in (World, Robot, WorldObject, Obstacle, Rect) for name in model.model_fields})
+_KNOWN_KEYS = sorted(
+    {name for model in (World, Robot, WorldObject, Obstacle, Rect) for name in model.model_fields} - {"fleet"} | {"robots", "id"}
+)
 
 
 def _node_at(root: yaml.Node | None, loc: tuple[Any, ...], key: bool = False) -> yaml.Node | None:
@@ -427,6 +511,7 @@ _SHAPES = {
     "Region": "a rectangle {x: [lo, hi], y: [lo, hi]}",
     "Interval": "an interval [lo, hi]",
     "Robot": "the robot: {start: [x, y], size: ...}",
+    "FleetRobot": "a robot: {id: ..., start: [x, y], size: ...}",
     "WorldObject": "an object {id: ..., position: [x, y]}",
     "Obstacle": "an obstacle {x: [lo, hi], y: [lo, hi]}",
     "World": "a mapping with workspace, robot, objects, obstacles, ...",
@@ -434,6 +519,7 @@ _SHAPES = {
 """What a mapping of each model looks like, for "expected ..." messages."""
 _LISTS = {
     "objects": "a list of objects, each {id: ..., position: [x, y]}",
+    "robots": "a list of robots, each {id: ..., start: [x, y], size: ...}",
     "obstacles": "a list of obstacles, each {x: [lo, hi], y: [lo, hi]}",
     "approach": "a list of headings in degrees, such as [0, 90]",
 }
