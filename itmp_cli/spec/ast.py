@@ -18,10 +18,12 @@ class StateVar:
 
     name: str  # "x", "y", "theta", "obj.x", "obj.y"
     obj: int | None = None
+    robot: str = ""
+    """The robot whose pose it reads (``x@r1``); "" unqualified (a string, so that variables sort)."""
 
     def __str__(self) -> str:
         if self.obj is None:
-            return self.name
+            return self.name + (f"@{self.robot}" if self.robot else "")
         return f"obj[{self.obj}].{self.name[-1]}"
 
 
@@ -152,22 +154,25 @@ class Task(Formula):
 @dataclass(frozen=True)
 class PickUp(Task):
     obj: int
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class DropOff(Task):
     obj: int
     target: Target | None = None
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class GoTo(Task):
     target: Target
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class GoHome(Task):
-    pass
+    robot: str | None = None
 
 
 # State atoms.
@@ -176,21 +181,24 @@ class GoHome(Task):
 @dataclass(frozen=True)
 class Carrying(Formula):
     obj: int
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class At(Formula):
     target: Target
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class Home(Formula):
-    pass
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
 class In(Formula):
     region: str
+    robot: str | None = None
 
 
 @dataclass(frozen=True)
@@ -199,7 +207,13 @@ class Through(Formula):
     allowed only negated (``G !through(r)``), where the side rule encodes it soundly."""
 
     region: str
+    robot: str | None = None
 
+
+ROBOT_ATOMS = (PickUp, DropOff, GoTo, GoHome, Carrying, At, Home, In, Through)
+"""Atoms about one robot: qualified with ``@id``, or unqualified (docs/semantics.md, "Several robots")."""
+STATE_ATOMS = (Carrying, At, Home, In, Through)
+"""Robot atoms that are about a robot's state, not a task any robot may do."""
 
 COMPARATORS = ("<", "<=", "=", "!=", ">=", ">")
 
@@ -291,6 +305,28 @@ class Since(Binary):
     bound: Bound | None = None
 
 
+def qualified(f: Formula, robot: str) -> Formula:
+    """``f`` with every unqualified robot atom and pose variable read as robot ``robot``'s (the ``r1: ...``
+    lines of a spec); atoms already qualified keep their robot."""
+    match f:
+        case Relation(lhs, op, rhs):
+            return Relation(_qualified_term(lhs, robot), op, _qualified_term(rhs, robot))
+        case _ if isinstance(f, ROBOT_ATOMS):
+            return f if f.robot is not None else type(f)(**{**f.__dict__, "robot": robot})
+        case Unary():
+            return type(f)(**{**f.__dict__, "arg": qualified(f.arg, robot)})
+        case Binary():
+            return type(f)(**{**f.__dict__, "left": qualified(f.left, robot), "right": qualified(f.right, robot)})
+    return f
+
+
+def _qualified_term(term: LinTerm, robot: str) -> LinTerm:
+    def var(v: StateVar) -> StateVar:
+        return v if v.obj is not None or v.robot else StateVar(v.name, None, robot)
+
+    return LinTerm.of({Shifted(var(s.var), s.shifts): c for s, c in term.coefs}, term.const)
+
+
 @dataclass(frozen=True)
 class Mission:
     """A parsed mission: the formula plus where it came from, for messages."""
@@ -310,6 +346,16 @@ class Mission:
                 for v, _ in node.lhs.coefs + node.rhs.coefs:
                     if v.var.obj is not None:
                         ids.add(v.var.obj)
+        return ids
+
+    def robots(self) -> set[str]:
+        """Robot ids the mission qualifies atoms or terms with."""
+        ids: set[str] = set()
+        for node in self.formula.walk():
+            if isinstance(node, ROBOT_ATOMS) and node.robot is not None:
+                ids.add(node.robot)
+            elif isinstance(node, Relation):
+                ids.update(v.var.robot for v, _ in node.lhs.coefs + node.rhs.coefs if v.var.robot)
         return ids
 
     def names(self) -> tuple[set[str], set[str]]:

@@ -52,6 +52,12 @@ def format_term(term: ast.LinTerm) -> str:
 
 
 def _atom_text(f: ast.Formula) -> str | None:
+    text = _bare_atom_text(f)
+    robot = getattr(f, "robot", None) if isinstance(f, ast.ROBOT_ATOMS) else None
+    return text if text is None or robot is None else f"{text}@{robot}"
+
+
+def _bare_atom_text(f: ast.Formula) -> str | None:
     match f:
         case ast.Const(value):
             return "true" if value else "false"

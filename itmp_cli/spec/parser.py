@@ -44,6 +44,7 @@ _TERMINAL_NAMES = {
     "INT": "an integer",
     "NUMBER": "a number",
     "NAME": "a name",
+    "ROBOT_LABEL": "a robot's line 'id: ...'",
     "COMPARATOR": "a comparison (< <= = != >= >)",
     "IFF": "'<->'",
     "IMPLIES": "'->'",
@@ -156,6 +157,10 @@ class _Location:
         return SourceLocation(self.path, line, column, text)
 
 
+class _RobotRef(str):
+    """The ``@id`` of an atom, told apart from a place name among a rule's children."""
+
+
 @v_args(inline=True)
 class _ToAst(Transformer_NonRecursive):
     """Builds the typed tree; semantic checks that need a position happen here."""
@@ -171,6 +176,20 @@ class _ToAst(Transformer_NonRecursive):
 
     def start(self, formula):
         return formula
+
+    def per_robot(self, *lines):
+        """``r1: φ`` lines: each formula read as its robot's, all of them required."""
+        formula = None
+        for robot, f in lines:
+            part = ast.qualified(f, robot)
+            formula = part if formula is None else ast.And(formula, part)
+        return formula
+
+    def robot_formula(self, label, formula):
+        return (str(label).rstrip(": \t"), formula)
+
+    def robot(self, name):
+        return _RobotRef(name)
 
     # ---- connectives
     def iff(self, left, _op, right):
@@ -255,33 +274,35 @@ class _ToAst(Transformer_NonRecursive):
     def false(self):
         return ast.Const(False)
 
-    # ---- atoms
-    def pickup(self, obj):
-        return ast.PickUp(self._integer(obj))
+    # ---- atoms (a trailing _RobotRef is the robot the atom is about)
+    def pickup(self, obj, robot=None):
+        return ast.PickUp(self._integer(obj), robot)
 
-    def dropoff(self, obj, target=None):
-        return ast.DropOff(self._integer(obj), target)
+    def dropoff(self, obj, *rest):
+        robot = rest[-1] if rest and isinstance(rest[-1], _RobotRef) else None
+        target = rest[0] if rest and not isinstance(rest[0], _RobotRef) else None
+        return ast.DropOff(self._integer(obj), target, robot)
 
-    def goto(self, target):
-        return ast.GoTo(target)
+    def goto(self, target, robot=None):
+        return ast.GoTo(target, robot)
 
-    def gohome(self):
-        return ast.GoHome()
+    def gohome(self, robot=None):
+        return ast.GoHome(robot)
 
-    def carrying(self, obj):
-        return ast.Carrying(self._integer(obj))
+    def carrying(self, obj, robot=None):
+        return ast.Carrying(self._integer(obj), robot)
 
-    def at(self, target):
-        return ast.At(target)
+    def at(self, target, robot=None):
+        return ast.At(target, robot)
 
-    def home(self):
-        return ast.Home()
+    def home(self, robot=None):
+        return ast.Home(robot)
 
-    def inside(self, name):
-        return ast.In(str(name))
+    def inside(self, name, robot=None):
+        return ast.In(str(name), robot)
 
-    def through(self, name):
-        return ast.Through(str(name))
+    def through(self, name, robot=None):
+        return ast.Through(str(name), robot)
 
     def point(self, x, y):
         return ast.Point(x, y)
@@ -336,17 +357,17 @@ class _ToAst(Transformer_NonRecursive):
             raise self._error("division by zero", meta)
         return self._representable(a.scale(1.0 / b.const), "quotient", meta)
 
-    def _var(self, name: str, obj: int | None = None):
-        return ast.LinTerm.of({ast.Shifted(ast.StateVar(name, obj)): 1.0})
+    def _var(self, name: str, obj: int | None = None, robot: str | None = None):
+        return ast.LinTerm.of({ast.Shifted(ast.StateVar(name, obj, robot or "")): 1.0})
 
-    def var_x(self):
-        return self._var("x")
+    def var_x(self, robot=None):
+        return self._var("x", robot=robot)
 
-    def var_y(self):
-        return self._var("y")
+    def var_y(self, robot=None):
+        return self._var("y", robot=robot)
 
-    def var_theta(self):
-        return self._var("theta")
+    def var_theta(self, robot=None):
+        return self._var("theta", robot=robot)
 
     def var_obj(self, obj, axis):
         return self._var(f"obj.{axis}", self._integer(obj))

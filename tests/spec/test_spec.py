@@ -130,7 +130,9 @@ def test_a_bad_byte_in_a_world_file_is_located_like_one_in_a_spec(tmp_path) -> N
 _numbers = st.integers(-5000, 5000).map(float) | st.sampled_from([0.5, -2.25, 1e-3])
 _points = st.builds(ast.Point, _numbers, _numbers)
 _targets = _points | st.sampled_from(["dock", "home", "shelf_2"])
-_vars = st.builds(ast.StateVar, st.sampled_from(["x", "y", "theta"])) | st.builds(
+_robots = st.none() | st.sampled_from(["r1", "r_2"])
+"""An atom's robot: unqualified, or ``@r1``."""
+_vars = st.builds(ast.StateVar, st.sampled_from(["x", "y", "theta"]), st.none(), _robots.map(lambda r: r or "")) | st.builds(
     ast.StateVar, st.sampled_from(["obj.x", "obj.y"]), st.integers(0, 9)
 )
 _terms = st.builds(
@@ -145,14 +147,14 @@ _terms = st.builds(
 _bounds = st.none() | st.tuples(st.integers(0, 5), st.integers(0, 5)).map(lambda t: ast.Bound(min(t), max(t)))
 _atoms = st.one_of(
     st.builds(ast.Const, st.booleans()),
-    st.builds(ast.PickUp, st.integers(0, 9)),
-    st.builds(ast.DropOff, st.integers(0, 9), st.none() | _targets.filter(lambda t: t != "home")),
-    st.builds(ast.GoTo, _targets),
-    st.just(ast.GoHome()),
-    st.builds(ast.Carrying, st.integers(0, 9)),
-    st.builds(ast.At, _targets),
-    st.just(ast.Home()),
-    st.builds(ast.In, st.sampled_from(["zone", "dock_area"])),
+    st.builds(ast.PickUp, st.integers(0, 9), _robots),
+    st.builds(ast.DropOff, st.integers(0, 9), st.none() | _targets.filter(lambda t: t != "home"), _robots),
+    st.builds(ast.GoTo, _targets, _robots),
+    st.builds(ast.GoHome, _robots),
+    st.builds(ast.Carrying, st.integers(0, 9), _robots),
+    st.builds(ast.At, _targets, _robots),
+    st.builds(ast.Home, _robots),
+    st.builds(ast.In, st.sampled_from(["zone", "dock_area"]), _robots),
     st.builds(ast.Relation, _terms, st.sampled_from(ast.COMPARATORS), _terms),
 )
 
@@ -233,3 +235,19 @@ def test_fully_parenthesised_text_parses_to_the_same_tree(f: ast.Formula) -> Non
     grouped = format_formula(f, parens=True)
     assert parse_formula(grouped) == f, grouped
     assert len(grouped) >= len(format_formula(f))
+
+
+def test_robot_qualified_atoms_and_per_robot_lines() -> None:
+    f = parse_formula("PickUp[1]@r1 U DropOff[1, dock]@r2 & x@r2 <= next(y@r1)")
+    assert f.left == ast.Until(ast.PickUp(1, "r1"), ast.DropOff(1, "dock", "r2"))
+    assert {v.var.robot for v, _ in f.right.lhs.coefs + f.right.rhs.coefs} == {"r1", "r2"}
+    assert format_formula(f) == "PickUp[1]@r1 U DropOff[1, dock]@r2 & x@r2 <= next(y@r1)"
+    lines = parse_formula("r1: F GoTo(a) & G x <= 3  # the first robot\nr2: F PickUp[1] | GoHome@r1\n")
+    assert lines == ast.And(
+        ast.And(
+            ast.Eventually(ast.GoTo("a", "r1")),
+            ast.Always(parse_formula("x@r1 <= 3")),
+        ),
+        ast.Or(ast.Eventually(ast.PickUp(1, "r2")), ast.GoHome("r1")),
+    )
+    assert ast.Mission(lines).robots() == {"r1", "r2"}
