@@ -235,7 +235,7 @@ class World(_Strict):
         for where, robot in self._robot_fields():
             self._check_robot(where, robot)
         for field in ("start", "home_point"):
-            for (wa, a), (wb, b) in itertools.combinations(self._robot_fields(), 2):
+            for (_, a), (wb, b) in itertools.combinations(self._robot_fields(), 2):
                 pa, pb = getattr(a, field), getattr(b, field)
                 if not apart(pa, pb, (a.size + b.size) / 2):
                     key = "start" if field == "start" else ("home" if b.home is not None else "start")

@@ -22,6 +22,8 @@ class Auxiliaries:
         """Per obstacle and step: each side's literal and the rows it implies; one side must hold."""
         self.derived: list[tuple[Var, Callable[[dict[Var, float]], bool]]] = []
         """Literals of the formula, true exactly when what they stand for holds."""
+        self.derived_values: list[tuple[Var, Callable[[dict[Var, float]], float]]] = []
+        """Continuous auxiliaries set to a value computed from the others (the makespan)."""
 
     def complete(self, values: dict[Var, float]) -> bool:
         """Set every auxiliary in ``values`` from the primary variables; False if some step has no free side."""
@@ -34,4 +36,6 @@ class Auxiliaries:
             values[chosen] = 1.0
         for var, holds in self.derived:
             values[var] = 1.0 if holds(values) else 0.0
+        for var, value in self.derived_values:
+            values[var] = value(values)
         return True

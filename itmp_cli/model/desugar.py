@@ -8,63 +8,119 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..errors import InputError
 from ..plan import Primitive
 from ..spec import ast
-from ..world import World
+from ..spec.format import format_formula
+from ..world import Robot, World
 
 
 @dataclass(frozen=True)
 class StepIs(ast.Formula):
-    """Internal atom: the step that ends at the instant is primitive ``kind`` (on ``obj``)."""
+    """Internal atom: the step of robot ``robot`` ("" in a one-robot world) that ends at the instant is
+    primitive ``kind`` (on ``obj``)."""
 
     kind: Primitive
     obj: int | None = None
+    robot: str = ""
 
 
-def _rel(var: str, obj: int | None, op: str, value: float, shift: int = 0) -> ast.Relation:
-    term = ast.LinTerm.of({ast.Shifted(ast.StateVar(var, obj), (shift,) if shift else ()): 1.0})
+def _rel(var: str, obj: int | None, op: str, value: float, shift: int = 0, robot: str = "") -> ast.Relation:
+    term = ast.LinTerm.of({ast.Shifted(ast.StateVar(var, obj, robot), (shift,) if shift else ()): 1.0})
     return ast.Relation(term, op, ast.LinTerm.constant(value))
 
 
-def _at(x_var: str, y_var: str, obj: int | None, p: tuple[float, float]) -> ast.Formula:
-    return ast.And(_rel(x_var, obj, "=", p[0]), _rel(y_var, obj, "=", p[1]))
+def _at(x_var: str, y_var: str, obj: int | None, p: tuple[float, float], robot: str = "") -> ast.Formula:
+    return ast.And(_rel(x_var, obj, "=", p[0], robot=robot), _rel(y_var, obj, "=", p[1], robot=robot))
+
+
+def _key(world: World, robot: Robot) -> str:
+    """How the core language names a robot: "" in a one-robot world (its variables keep their names)."""
+    return robot.name if len(world.robots) > 1 else ""
+
+
+def _doers(f: ast.Formula, world: World) -> list[Robot]:
+    """Who may make a task atom true: its robot, or, unqualified, any robot of the world."""
+    return [world.robot_named(f.robot)] if f.robot is not None else list(world.robots)
+
+
+def _one(f: ast.Formula, world: World) -> Robot:
+    """The robot a state atom is about: its robot, or the only robot of a one-robot world."""
+    if f.robot is not None:
+        return world.robot_named(f.robot)
+    if len(world.robots) > 1:
+        raise InputError(f"'{format_formula(f)}' does not say which robot it is about (the world has several)")
+    return world.robots[0]
+
+
+def _any(parts: list[ast.Formula]) -> ast.Formula:
+    result = parts[0]
+    for p in parts[1:]:
+        result = ast.Or(result, p)
+    return result
+
+
+def _all(parts: list[ast.Formula]) -> ast.Formula:
+    result = parts[0]
+    for p in parts[1:]:
+        result = ast.And(result, p)
+    return result
 
 
 def desugar(f: ast.Formula, world: World) -> ast.Formula:
-    """Rewrite to the core language: tasks and places become steps and relations, chains become F."""
+    """Rewrite to the core language: tasks and places become steps and relations, chains become F. An
+    unqualified task becomes "some robot does it", unqualified GoHome "every robot goes home now"."""
     d = lambda g: desugar(g, world)  # noqa: E731
     match f:
         case ast.PickUp(obj):
-            return StepIs(Primitive.PICKUP, obj)
+            return _any([StepIs(Primitive.PICKUP, obj, _key(world, r)) for r in _doers(f, world)])
         case ast.DropOff(obj, None):
-            return StepIs(Primitive.DROPOFF, obj)
+            return _any([StepIs(Primitive.DROPOFF, obj, _key(world, r)) for r in _doers(f, world)])
         case ast.DropOff(obj, target):
-            return ast.And(StepIs(Primitive.DROPOFF, obj), _at("obj.x", "obj.y", obj, world.point(ast.place(target))))
+            place = _at("obj.x", "obj.y", obj, world.point(ast.place(target)))
+            return _any([ast.And(StepIs(Primitive.DROPOFF, obj, _key(world, r)), place) for r in _doers(f, world)])
         case ast.GoTo(target):
-            return ast.And(StepIs(Primitive.GOTO), _at("x", "y", None, world.point(ast.place(target))))
+            return _any(
+                [
+                    ast.And(StepIs(Primitive.GOTO, None, k), _at("x", "y", None, world.point(ast.place(target), r), k))
+                    for r in _doers(f, world)
+                    for k in [_key(world, r)]
+                ]
+            )
         case ast.GoHome():
-            return ast.And(StepIs(Primitive.GOTO), _at("x", "y", None, world.robot.home_point))
+            go = [
+                ast.And(StepIs(Primitive.GOTO, None, k), _at("x", "y", None, r.home_point, k))
+                for r in _doers(f, world)
+                for k in [_key(world, r)]
+            ]
+            return _all(go)
         case ast.At(target):
-            return _at("x", "y", None, world.point(ast.place(target)))
+            r = _one(f, world)
+            return _at("x", "y", None, world.point(ast.place(target), r), _key(world, r))
         case ast.Home():
-            return _at("x", "y", None, world.robot.home_point)
+            r = _one(f, world)
+            return _at("x", "y", None, r.home_point, _key(world, r))
+        case ast.Carrying(obj):
+            return ast.Carrying(obj, _key(world, _one(f, world)))
+        case ast.Relation(lhs, op, rhs):
+            return ast.Relation(_resolved(lhs, world), op, _resolved(rhs, world))
         case ast.Through(name):
             # Required false only (spec/parser.py): "not through" is then the side rule of the step
             # against the region, which keeps the segment out of its interior (docs/semantics.md).
-            r = world.regions[name]
+            r, k = world.regions[name], _key(world, _one(f, world))
             sides = [
-                ast.And(_rel("x", None, "<=", r.x.lo, shift=-1), _rel("x", None, "<=", r.x.lo)),
-                ast.And(_rel("x", None, ">=", r.x.hi, shift=-1), _rel("x", None, ">=", r.x.hi)),
-                ast.And(_rel("y", None, "<=", r.y.lo, shift=-1), _rel("y", None, "<=", r.y.lo)),
-                ast.And(_rel("y", None, ">=", r.y.hi, shift=-1), _rel("y", None, ">=", r.y.hi)),
+                ast.And(_rel("x", None, "<=", r.x.lo, -1, k), _rel("x", None, "<=", r.x.lo, robot=k)),
+                ast.And(_rel("x", None, ">=", r.x.hi, -1, k), _rel("x", None, ">=", r.x.hi, robot=k)),
+                ast.And(_rel("y", None, "<=", r.y.lo, -1, k), _rel("y", None, "<=", r.y.lo, robot=k)),
+                ast.And(_rel("y", None, ">=", r.y.hi, -1, k), _rel("y", None, ">=", r.y.hi, robot=k)),
             ]
             side_rule = ast.Or(ast.Or(sides[0], sides[1]), ast.Or(sides[2], sides[3]))
             return ast.And(ast.Prev(ast.Const(True)), ast.Not(side_rule))
         case ast.In(name):
-            r = world.regions[name]
+            r, k = world.regions[name], _key(world, _one(f, world))
             return ast.And(
-                ast.And(_rel("x", None, ">=", r.x.lo), _rel("x", None, "<=", r.x.hi)),
-                ast.And(_rel("y", None, ">=", r.y.lo), _rel("y", None, "<=", r.y.hi)),
+                ast.And(_rel("x", None, ">=", r.x.lo, robot=k), _rel("x", None, "<=", r.x.hi, robot=k)),
+                ast.And(_rel("y", None, ">=", r.y.lo, robot=k), _rel("y", None, "<=", r.y.hi, robot=k)),
             )
         case ast.Until(left, right, None) if isinstance(left, ast.Task):
             return ast.Eventually(ast.And(d(left), ast.Next(ast.Eventually(d(right)))))
@@ -82,3 +138,17 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
         case ast.Binary():
             return type(f)(**{**f.__dict__, "left": d(f.left), "right": d(f.right)})
     return f
+
+
+def _resolved(term: ast.LinTerm, world: World) -> ast.LinTerm:
+    """Pose variables named as the core language names robots: "" in a one-robot world, an id otherwise."""
+    coefs: dict[ast.Shifted, float] = {}
+    for s, c in term.coefs:
+        v = s.var
+        if v.obj is None:
+            robot = world.robot_named(v.robot) if v.robot else None
+            if robot is None and len(world.robots) > 1:
+                raise InputError(f"'{v.name}' does not say which robot it is about (the world has several): write {v.name}@id")
+            v = ast.StateVar(v.name, None, _key(world, robot or world.robots[0]))
+        coefs[ast.Shifted(v, s.shifts)] = coefs.get(ast.Shifted(v, s.shifts), 0.0) + c
+    return ast.LinTerm.of(coefs, term.const)

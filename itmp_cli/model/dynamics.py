@@ -1,13 +1,15 @@
-"""The robot's state per instant and what each primitive does to it (docs/encoding.md, "Dynamics").
+"""The robots' state per instant and what each primitive does to it (docs/encoding.md, "Dynamics").
 
-One method per part: the pose (position and heading), the primitive of each step, and the objects
-(carried or lying still). The arrays are what every other part of the encoding reads.
+``State`` holds one robot's arrays (pose, heading, the primitive of each step, what it carries);
+``Fleet`` holds every robot's, on the same instants, and the objects they share. A one-robot world is
+a fleet of one, whose variables keep their plain names (``x_3``); with several robots each name starts
+with the robot's id (``r1_x_3``).
 """
 
 from __future__ import annotations
 
 from ..plan import Primitive
-from ..world import World, normalise_heading
+from ..world import Robot, World, normalise_heading
 from .core import LinExpr, Literal, Model, Var, eq, le
 
 
@@ -17,11 +19,13 @@ def step_kind(primitive: str, obj: int | None) -> str:
 
 
 class State:
-    """Per-instant variables of one robot and the objects: ``x[k]``, ``y[k]``, ``h[k][i]`` (heading i),
-    ``step[s][kind]`` (the primitive of the step ending at s), ``carry[j][k]``, ``ox[j][k]``, ``oy[j][k]``."""
+    """Per-instant variables of one robot: ``x[k]``, ``y[k]``, ``h[k][i]`` (heading i), ``step[s][kind]``
+    (the primitive of the step ending at s), ``carry[j][k]``; ``ox[j][k]``, ``oy[j][k]`` are the objects'
+    positions, shared by the fleet."""
 
-    def __init__(self, model: Model, world: World, horizon: int, objects: list[int]):
+    def __init__(self, model: Model, world: World, horizon: int, objects: list[int], robot: Robot, prefix: str = ""):
         self.model, self.world, self.K, self.objects = model, world, horizon, objects
+        self.robot, self.prefix = robot, prefix
         self.headings = world.headings()
         self.x: list[Var] = []
         self.y: list[Var] = []
@@ -32,24 +36,18 @@ class State:
         self.ox: dict[int, list[Var]] = {}
         self.oy: dict[int, list[Var]] = {}
 
-    def build(self) -> State:
-        self.add_pose()
-        self.add_primitives()
-        self.add_objects()
-        return self
-
     def add_pose(self) -> None:
         """Position within the workspace, one heading of the world's set per instant, the start pose."""
-        m, w, K = self.model, self.world, self.K
-        ws, start = w.workspace, w.robot.start
-        self.x = [m.var(f"x_{k}", ws.x.lo, ws.x.hi) for k in range(K + 1)]
-        self.y = [m.var(f"y_{k}", ws.y.lo, ws.y.hi) for k in range(K + 1)]
+        m, w, K, p = self.model, self.world, self.K, self.prefix
+        ws, start = w.workspace, self.robot.start
+        self.x = [m.var(f"{p}x_{k}", ws.x.lo, ws.x.hi) for k in range(K + 1)]
+        self.y = [m.var(f"{p}y_{k}", ws.y.lo, ws.y.hi) for k in range(K + 1)]
         m.add(eq(self.x[0], start[0]))
         m.add(eq(self.y[0], start[1]))
-        self.h = [[m.binary(f"heading_{k}_{int(t)}") for t in self.headings] for k in range(K + 1)]
+        self.h = [[m.binary(f"{p}heading_{k}_{int(t)}") for t in self.headings] for k in range(K + 1)]
         for k in range(K + 1):
             m.add(eq(LinExpr.build((v, 1.0) for v in self.h[k]), 1))
-        m.add(eq(self.h[0][self.headings.index(normalise_heading(w.robot.heading))], 1))
+        m.add(eq(self.h[0][self.headings.index(normalise_heading(self.robot.heading))], 1))
         self.theta = [LinExpr.build(zip(self.h[k], self.headings)) for k in range(K + 1)]
 
     def add_primitives(self) -> None:
@@ -58,7 +56,7 @@ class State:
         kinds = [Primitive.GOTO, Primitive.STAY] + [
             step_kind(p, j) for j in self.objects for p in (Primitive.PICKUP, Primitive.DROPOFF)
         ]
-        self.step = [None] + [{str(kind): m.binary(f"{kind}_{s}") for kind in kinds} for s in range(1, K + 1)]
+        self.step = [None] + [{str(kind): m.binary(f"{self.prefix}{kind}_{s}") for kind in kinds} for s in range(1, K + 1)]
         for s in range(1, K + 1):
             m.add(eq(LinExpr.build((v, 1.0) for v in self.step[s].values()), 1))
             not_moving = ~Literal(self.step[s][Primitive.GOTO])
@@ -67,42 +65,98 @@ class State:
             for i in range(len(self.headings)):
                 m.implies(not_moving, eq(self.h[s][i], self.h[s - 1][i]))
 
+    def front(self, j: int, k: int) -> tuple[LinExpr, LinExpr]:
+        """Where this robot holds object ``j`` at instant ``k``: its reference point plus the heading's offset."""
+        offsets = [self.world.front_offset(j, t, self.robot) for t in self.headings]
+        fx = LinExpr.build([(self.x[k], 1.0)] + [(self.h[k][i], offsets[i][0]) for i in range(len(offsets))])
+        fy = LinExpr.build([(self.y[k], 1.0)] + [(self.h[k][i], offsets[i][1]) for i in range(len(offsets))])
+        return fx, fy
+
+
+class Fleet:
+    """Every robot's ``State`` on shared instants, and the objects: where each lies, who carries it."""
+
+    def __init__(self, model: Model, world: World, horizon: int, objects: list[int]):
+        self.model, self.world, self.K, self.objects = model, world, horizon, objects
+        self.headings = world.headings()
+        several = len(world.robots) > 1
+        self.robots = [State(model, world, horizon, objects, r, f"{r.name}_" if several else "") for r in world.robots]
+        self.ox: dict[int, list[Var]] = {}
+        self.oy: dict[int, list[Var]] = {}
+        self.held: dict[tuple[int, int], Var] = {}
+        """With several robots, (object, instant) → whether some robot holds it then (the sum of their carries)."""
+
+    def build(self) -> Fleet:
+        for state in self.robots:
+            state.add_pose()
+            state.add_primitives()
+        self.add_objects()
+        return self
+
+    def robot(self, name: str) -> State:
+        """The state of the robot with id ``name``; "" is the robot of a one-robot world."""
+        if not name and len(self.robots) == 1:
+            return self.robots[0]
+        for state in self.robots:
+            if state.robot.name == name:
+                return state
+        raise KeyError(name)
+
     def add_objects(self) -> None:
-        """Objects lie still unless carried; a carried one is in front of the robot; pick-up and drop-off
-        need the robot posed in front of the object, facing it from an allowed heading; one load at a time."""
+        """Objects lie still unless carried; a carried one is in front of its robot; a pick-up needs the robot
+        posed in front of the object, facing it from an allowed heading, and nobody else holding it; one load
+        per robot, one robot per object."""
         m, w, K = self.model, self.world, self.K
-        ws, c = w.workspace, w.robot.clearance
-        self.carry = {j: [m.binary(f"carry_{j}_{k}") for k in range(K + 1)] for j in self.objects}
+        ws, c = w.workspace, max(r.clearance for r in w.robots)
+        for st in self.robots:
+            st.carry = {j: [m.binary(f"{st.prefix}carry_{j}_{k}") for k in range(K + 1)] for j in self.objects}
+        single = len(self.robots) == 1
         for j in self.objects:
             o = w.object(j)
-            offsets = [w.front_offset(j, t) for t in self.headings]
             px, py = o.position
             self.ox[j] = [m.var(f"obj_{j}_x_{k}", min(ws.x.lo - c, px), max(ws.x.hi + c, px)) for k in range(K + 1)]
             self.oy[j] = [m.var(f"obj_{j}_y_{k}", min(ws.y.lo - c, py), max(ws.y.hi + c, py)) for k in range(K + 1)]
+            for st in self.robots:
+                st.ox, st.oy = self.ox, self.oy
             m.add(eq(self.ox[j][0], px))
             m.add(eq(self.oy[j][0], py))
-            m.add(eq(self.carry[j][0], 0))
+            for st in self.robots:
+                m.add(eq(st.carry[j][0], 0))
             forbidden = [i for i, t in enumerate(self.headings) if t not in o.approach]
             for k in range(K + 1):
-                front_x = LinExpr.build([(self.x[k], 1.0)] + [(self.h[k][i], offsets[i][0]) for i in range(len(offsets))])
-                front_y = LinExpr.build([(self.y[k], 1.0)] + [(self.h[k][i], offsets[i][1]) for i in range(len(offsets))])
-                carried = Literal(self.carry[j][k])
-                m.implies(carried, eq(self.ox[j][k], front_x))
-                m.implies(carried, eq(self.oy[j][k], front_y))
+                for st in self.robots:
+                    front_x, front_y = st.front(j, k)
+                    carried = Literal(st.carry[j][k])
+                    m.implies(carried, eq(self.ox[j][k], front_x))
+                    m.implies(carried, eq(self.oy[j][k], front_y))
+                    if k == K:
+                        continue
+                    s = k + 1
+                    pick, drop = st.step[s][step_kind(Primitive.PICKUP, j)], st.step[s][step_kind(Primitive.DROPOFF, j)]
+                    # carrying flow: a pick-up adds j, a drop-off removes it; nothing else changes it
+                    m.add(eq(LinExpr.build([(st.carry[j][s], 1.0), (st.carry[j][k], -1.0), (pick, -1.0), (drop, 1.0)]), 0))
+                    # posed in front of j, facing it from an allowed heading
+                    m.implies(Literal(pick), eq(self.ox[j][k], front_x))
+                    m.implies(Literal(pick), eq(self.oy[j][k], front_y))
+                    if forbidden:
+                        m.add(le(LinExpr.build([(st.h[k][i], 1.0) for i in forbidden] + [(pick, 1.0), (drop, 1.0)]), 1))
+                    # a handover: a robot picks up only what no other robot holds
+                    for other in self.robots:
+                        if other is not st:
+                            m.add(le(LinExpr.build([(pick, 1.0), (other.carry[j][k], 1.0)]), 1))
                 if k == K:
                     continue
                 s = k + 1
-                pick, drop = self.step[s][step_kind(Primitive.PICKUP, j)], self.step[s][step_kind(Primitive.DROPOFF, j)]
-                # carrying flow: a pick-up adds j, a drop-off removes it; nothing else changes it
-                m.add(eq(LinExpr.build([(self.carry[j][s], 1.0), (self.carry[j][k], -1.0), (pick, -1.0), (drop, 1.0)]), 0))
-                # posed in front of j, facing it from an allowed heading
-                m.implies(Literal(pick), eq(self.ox[j][k], front_x))
-                m.implies(Literal(pick), eq(self.oy[j][k], front_y))
-                if forbidden:
-                    m.add(le(LinExpr.build([(self.h[k][i], 1.0) for i in forbidden] + [(pick, 1.0), (drop, 1.0)]), 1))
-                # an object not carried after the step did not move during it
-                m.implies(~Literal(self.carry[j][s]), eq(self.ox[j][s], self.ox[j][k]))
-                m.implies(~Literal(self.carry[j][s]), eq(self.oy[j][s], self.oy[j][k]))
-        for k in range(K + 1):
-            if self.objects:
-                m.add(le(LinExpr.build((self.carry[j][k], 1.0) for j in self.objects), 1))
+                if single:
+                    held = Literal(self.robots[0].carry[j][s])
+                else:  # by whom: at most one robot holds it (custody), so the sum is 0 or 1
+                    held = Literal(m.binary(f"held_{j}_{s}"))
+                    self.held[j, s] = held.var
+                    m.add(eq(LinExpr.build([(held.var, 1.0)] + [(st.carry[j][s], -1.0) for st in self.robots]), 0))
+                # an object no robot holds after the step did not move during it
+                m.implies(~held, eq(self.ox[j][s], self.ox[j][k]))
+                m.implies(~held, eq(self.oy[j][s], self.oy[j][k]))
+        for st in self.robots:
+            for k in range(K + 1):
+                if self.objects:
+                    m.add(le(LinExpr.build((st.carry[j][k], 1.0) for j in self.objects), 1))

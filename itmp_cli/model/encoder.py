@@ -7,16 +7,15 @@
 
 from __future__ import annotations
 
-from ..plan import Waypoint
 from ..spec import ast
 from ..world import World
 from .auxiliaries import Auxiliaries
 from .core import LinExpr, Model, Var
-from .dynamics import State
+from .dynamics import Fleet
 from .formula import FormulaEncoder
-from .objectives import EuclideanLengths, manhattan, moving_steps
+from .objectives import EuclideanLengths, makespan, manhattan, moving_steps
 from .obstacles import Obstacles
-from .readback import start_from, steps_of, trace
+from .readback import Traces, start_from, steps_of, traces
 
 FORMULATIONS = ("tight", "eager", "slides")
 """``tight`` (default): obstacles added lazily, only those a plan runs into (docs/encoding.md).
@@ -36,17 +35,19 @@ class Encoding:
         self.formulation, self.world, self.K, self.objects = formulation, world, horizon, objects
         self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None, grid_exact=True)
         self.auxiliaries = Auxiliaries()
-        self.state = State(self.model, world, horizon, objects).build()
-        self.obstacle_rows = Obstacles(self.model, world, self.state, self.auxiliaries)
+        self.fleet = Fleet(self.model, world, horizon, objects).build()
+        self.obstacle_rows = Obstacles(self.model, world, self.fleet, self.auxiliaries)
         self.obstacle_rows.add_moving()
+        self.obstacle_rows.add_separation()
         if formulation != "tight":
             self.obstacle_rows.add_all()
-        self.motion: LinExpr = manhattan(self.model, self.state, self.auxiliaries)
-        """The Manhattan length of the plan."""
+        self.motion: LinExpr = manhattan(self.model, self.fleet, self.auxiliaries)
+        """The Manhattan length of the plan (all robots together)."""
+        self._makespan: LinExpr | None = None
         self.euclidean: EuclideanLengths | None = None
-        self.start_plan: list[Waypoint] | None = None
+        self.start_plan: Traces | None = None
         """A plan of this horizon to start the solver from (kept to rebuild the start as rows are added)."""
-        FormulaEncoder(self.model, world, self.state, self.auxiliaries).assert_mission(formula)
+        FormulaEncoder(self.model, world, self.fleet, self.auxiliaries).assert_mission(formula)
 
     @property
     def obstacles(self):
@@ -60,11 +61,17 @@ class Encoding:
         return self.obstacle_rows.collisions(values)
 
     def moving_steps(self) -> LinExpr:
-        return moving_steps(self.state)
+        return moving_steps(self.fleet)
+
+    def makespan(self) -> LinExpr:
+        """The last step in which some robot acts (objectives.makespan), added to the model on first use."""
+        if self._makespan is None:
+            self._makespan = makespan(self.model, self.fleet, self.auxiliaries)
+        return self._makespan
 
     def euclidean_lengths(self, directions: int) -> LinExpr:
         """Σ of the steps' polygonal lengths (objectives.EuclideanLengths), now part of the model."""
-        self.euclidean = EuclideanLengths(self.model, self.state, directions)
+        self.euclidean = EuclideanLengths(self.model, self.fleet, directions)
         return self.euclidean.total
 
     def add_length_cut(self, angle: float) -> bool:
@@ -72,10 +79,11 @@ class Encoding:
         return self.euclidean.cut(angle)
 
     def steps_of(self, values: dict[Var, float]) -> list[tuple[float, float]]:
-        return steps_of(self.state, values)
+        return steps_of(self.fleet, values)
 
-    def trace(self, values: dict[Var, float]) -> list[Waypoint]:
-        return trace(self.state, values)
+    def trace(self, values: dict[Var, float]) -> Traces:
+        """The plan a solution stands for: the waypoints, or with several robots each one's by id."""
+        return traces(self.fleet, values)
 
-    def start_from(self, waypoints: list[Waypoint]) -> dict[Var, float] | None:
-        return start_from(self.model, self.state, self.auxiliaries, waypoints)
+    def start_from(self, plan: Traces) -> dict[Var, float] | None:
+        return start_from(self.model, self.fleet, self.auxiliaries, plan)

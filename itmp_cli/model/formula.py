@@ -14,7 +14,7 @@ from ..world import World
 from .auxiliaries import Auxiliaries
 from .core import LinExpr, Literal, Model, VarKind, eq, ge, le
 from .desugar import StepIs, desugar
-from .dynamics import State, step_kind
+from .dynamics import Fleet, step_kind
 
 TOLERANCE = 0.01
 """τ of docs/semantics.md: the checker's slack on every comparison (a test keeps the two equal)."""
@@ -53,15 +53,15 @@ def _window(lo: int, hi: int, K: int) -> range:
 class FormulaEncoder:
     """Literals for subformulas at instants, cached so a shared subformula is encoded once."""
 
-    def __init__(self, model: Model, world: World, state: State, auxiliaries: Auxiliaries):
-        self.model, self.world, self.state, self.auxiliaries = model, world, state, auxiliaries
+    def __init__(self, model: Model, world: World, fleet: Fleet, auxiliaries: Auxiliaries):
+        self.model, self.world, self.fleet, self.auxiliaries = model, world, fleet, auxiliaries
         self._cache: dict[tuple[ast.Formula, int, bool], Lit] = {}
 
     def assert_mission(self, formula: ast.Formula) -> None:
         """Require the formula at instant 0. Deep formulas recurse deeply, so the limit is raised here."""
         core = desugar(formula, self.world)
         limit = sys.getrecursionlimit()
-        sys.setrecursionlimit(max(limit, 10_000 + 20 * self.state.K))
+        sys.setrecursionlimit(max(limit, 10_000 + 20 * self.fleet.K))
         try:
             root = self.lit(core, 0, True)
         finally:
@@ -102,18 +102,18 @@ class FormulaEncoder:
         return self._cache[key]
 
     def _encode(self, f: ast.Formula, k: int, pos: bool) -> Lit:
-        K = self.state.K
+        K = self.fleet.K
         any_of = lambda parts: self._junction(pos, parts)  # noqa: E731  'or' under positive polarity
         all_of = lambda parts: self._junction(not pos, parts)  # noqa: E731
         match f:
             case ast.Const(value):
                 return value == pos
-            case StepIs(kind, obj):
+            case StepIs(kind, obj, robot):
                 if k == 0:
                     return not pos
-                return Literal(self.state.step[k][step_kind(kind, obj)], pos)
-            case ast.Carrying(obj):
-                return Literal(self.state.carry[obj][k], pos)
+                return Literal(self.fleet.robot(robot).step[k][step_kind(kind, obj)], pos)
+            case ast.Carrying(obj, robot):
+                return Literal(self.fleet.robot(robot or "").carry[obj][k], pos)
             case ast.Relation(lhs, op, rhs):
                 return self._relation(lhs - rhs, op if pos else _COMPLEMENT[op], k)
             case ast.Not(arg):
@@ -163,7 +163,7 @@ class FormulaEncoder:
         raise TypeError(f"cannot encode {f!r}")
 
     def _read(self, var: ast.StateVar, k: int) -> LinExpr:
-        st = self.state
+        st = self.fleet if var.obj is not None else self.fleet.robot(var.robot)
         match var.name:
             case "x":
                 return LinExpr.of(st.x[k])
@@ -183,7 +183,7 @@ class FormulaEncoder:
         for shifted, coef in term.coefs:
             at = k
             for run in shifted.shifts:  # outermost first, each clamped to the trace (its stutter)
-                at = min(max(at + run, 0), self.state.K)
+                at = min(max(at + run, 0), self.fleet.K)
             expr = expr + self._read(shifted.var, at) * coef
         if not expr.terms:
             return _decide(expr.const, op)

@@ -1,5 +1,6 @@
 """Linear expressions the planner can minimise: Manhattan length, a Euclidean lower approximation,
-and the number of GoTo steps (docs/encoding.md, "Objectives")."""
+the number of GoTo steps, and the makespan (docs/encoding.md, "Objectives"); each summed over the
+robots of the fleet, the makespan the last step any of them acts in."""
 
 from __future__ import annotations
 
@@ -8,26 +9,38 @@ import math
 from ..plan import Primitive
 from .auxiliaries import Auxiliaries
 from .core import LinExpr, Model, Var, ge
-from .dynamics import State
+from .dynamics import Fleet
 
 
-def manhattan(model: Model, state: State, auxiliaries: Auxiliaries) -> LinExpr:
-    """Σ |Δx| + |Δy| through one auxiliary per axis and step."""
-    ws = state.world.workspace
+def manhattan(model: Model, fleet: Fleet, auxiliaries: Auxiliaries) -> LinExpr:
+    """Σ |Δx| + |Δy| over the robots through one auxiliary per robot, axis and step."""
+    ws = fleet.world.workspace
     total = LinExpr()
-    for s in range(1, state.K + 1):
-        for axis, coords, span in (("x", state.x, ws.x.hi - ws.x.lo), ("y", state.y, ws.y.hi - ws.y.lo)):
-            d = model.var(f"d{axis}_{s}", 0.0, span)
-            auxiliaries.absolute.append((d, coords[s] - coords[s - 1]))
-            model.add(ge(d, coords[s] - coords[s - 1]))
-            model.add(ge(d, coords[s - 1] - coords[s]))
-            total = total + d
+    for state in fleet.robots:
+        for s in range(1, state.K + 1):
+            for axis, coords, span in (("x", state.x, ws.x.hi - ws.x.lo), ("y", state.y, ws.y.hi - ws.y.lo)):
+                d = model.var(f"{state.prefix}d{axis}_{s}", 0.0, span)
+                auxiliaries.absolute.append((d, coords[s] - coords[s - 1]))
+                model.add(ge(d, coords[s] - coords[s - 1]))
+                model.add(ge(d, coords[s - 1] - coords[s]))
+                total = total + d
     return total
 
 
-def moving_steps(state: State) -> LinExpr:
-    """Number of GoTo steps: the waypoints of the plan."""
-    return LinExpr.build((state.step[s][Primitive.GOTO], 1.0) for s in range(1, state.K + 1))
+def moving_steps(fleet: Fleet) -> LinExpr:
+    """Number of GoTo steps of all robots: the waypoints of the plan."""
+    return LinExpr.build((st.step[s][Primitive.GOTO], 1.0) for st in fleet.robots for s in range(1, st.K + 1))
+
+
+def makespan(model: Model, fleet: Fleet, auxiliaries: Auxiliaries) -> LinExpr:
+    """The last step in which some robot does anything but Stay (0 if none does): ``M ≥ s·(1 − Stay_r,s)``
+    for every robot and step, so at the optimum M is that step."""
+    m = model.var("makespan", 0.0, float(fleet.K))
+    stays = [(st.step[s][Primitive.STAY], s) for st in fleet.robots for s in range(1, fleet.K + 1)]
+    for stay, s in stays:
+        model.add(ge(m + stay * float(s), float(s)))
+    auxiliaries.derived_values.append((m, lambda values: float(max((s for stay, s in stays if values[stay] < 0.5), default=0))))
+    return LinExpr.of(m)
 
 
 class EuclideanLengths:
@@ -38,11 +51,12 @@ class EuclideanLengths:
     ``cut`` tightens it along any further direction.
     """
 
-    def __init__(self, model: Model, state: State, directions: int):
-        ws = state.world.workspace
+    def __init__(self, model: Model, fleet: Fleet, directions: int):
+        ws = fleet.world.workspace
         span = math.hypot(ws.x.hi - ws.x.lo, ws.y.hi - ws.y.lo)
-        self.model, self.state = model, state
-        self.lengths: list[Var] = [model.var(f"len_{s}", 0.0, span) for s in range(1, state.K + 1)]
+        self.model, self.fleet = model, fleet
+        self.steps = [(st, s) for st in fleet.robots for s in range(1, st.K + 1)]
+        self.lengths: list[Var] = [model.var(f"{st.prefix}len_{s}", 0.0, span) for st, s in self.steps]
         model.grid_exact = False  # the cuts' cos/sin coefficients put the optimum off any grid
         self._angles: set[float] = set()
         for i in range(directions):
@@ -56,7 +70,7 @@ class EuclideanLengths:
             return False
         self._angles.add(key)
         c, sn = math.cos(angle), math.sin(angle)
-        x, y = self.state.x, self.state.y
-        for s, length in enumerate(self.lengths, start=1):
+        for (st, s), length in zip(self.steps, self.lengths):
+            x, y = st.x, st.y
             self.model.add(ge(length, (x[s] - x[s - 1]) * c + (y[s] - y[s - 1]) * sn))
         return True

@@ -1,4 +1,5 @@
-"""The side rule per obstacle and step, added lazily: only the obstacles a plan runs into.
+"""The side rule per obstacle, robot and step, added lazily: only the obstacles a plan runs into; and the
+rule that keeps every two robots apart, added at once.
 
 Leaving out rows only relaxes the model, so a plan that breaks no left-out obstacle's side rule is
 a plan of the full model too (docs/encoding.md, "Lazy obstacles").
@@ -6,36 +7,49 @@ a plan of the full model too (docs/encoding.md, "Lazy obstacles").
 
 from __future__ import annotations
 
+import itertools
+
 from ..oracle.geometry import side_rule_holds
 from ..world import Rect, World
 from .auxiliaries import Auxiliaries
 from .core import LinExpr, Literal, Model, Var, ge, le
-from .dynamics import State
+from .dynamics import Fleet, State
 
 
 class Obstacles:
-    """The world's inflated obstacles, and which of them have side-rule rows in the model."""
+    """The world's inflated obstacles (per robot: inflated by its own clearance), and which of them have
+    side-rule rows in the model. An obstacle is added for every robot at once."""
 
-    def __init__(self, model: Model, world: World, state: State, auxiliaries: Auxiliaries):
-        self.model, self.world, self.state, self.auxiliaries = model, world, state, auxiliaries
-        self.rects: dict[str, Rect] = dict(world.inflated_obstacles())
-        # A blocking object the mission never names never moves: an obstacle like the others.
-        for obj in world.objects:
-            if obj.blocks and obj.id not in state.objects:
-                self.rects[f"object {obj.id}"] = world.body_box(obj.id, obj.position)
+    def __init__(self, model: Model, world: World, fleet: Fleet, auxiliaries: Auxiliaries):
+        self.model, self.world, self.fleet, self.auxiliaries = model, world, fleet, auxiliaries
+        self.rects_of: list[dict[str, Rect]] = [self._rects(st) for st in fleet.robots]
+        self.rects: dict[str, Rect] = self.rects_of[0]
+        """The first robot's inflated obstacles by name (every robot has the same names)."""
         self.active: set[str] = set()
         """Obstacles whose side-rule rows are in the model."""
 
+    def _rects(self, st: State) -> dict[str, Rect]:
+        rects = dict(self.world.inflated_obstacles(st.robot))
+        # A blocking object the mission never names never moves: an obstacle like the others.
+        for obj in self.world.objects:
+            if obj.blocks and obj.id not in st.objects:
+                rects[f"object {obj.id}"] = self.world.body_box(obj.id, obj.position, st.robot)
+        return rects
+
     def add(self, name: str) -> None:
-        """Side rule for one obstacle: both ends of every step on one side of it, inflated."""
-        m, ws, r = self.model, self.world.workspace, self.rects[name]
+        """Side rule for one obstacle: both ends of every step of every robot on one side of it, inflated."""
         if name in self.active:
             return
         self.active.add(name)
+        for st, rects in zip(self.fleet.robots, self.rects_of):
+            self._add_for(st, name, rects[name])
+
+    def _add_for(self, st: State, name: str, r: Rect) -> None:
+        m, ws = self.model, self.world.workspace
         if r.x.hi <= ws.x.lo or r.x.lo >= ws.x.hi or r.y.hi <= ws.y.lo or r.y.lo >= ws.y.hi:
             return  # entirely outside the workspace: no pose can reach its interior
-        x, y = self.state.x, self.state.y
-        for s in range(1, self.state.K + 1):
+        x, y = st.x, st.y
+        for s in range(1, st.K + 1):
             sides = []
             for side, (coords, bound, below) in {
                 "left": (x, r.x.lo, True),
@@ -50,7 +64,7 @@ class Obstacles:
                 )
                 if any(c.never_true() for c in ends):
                     continue
-                b = m.binary(f"side_{name}_{side}_{s}")
+                b = m.binary(f"{st.prefix}side_{name}_{side}_{s}")
                 for c in ends:
                     m.implies(Literal(b), c)
                 sides.append((b, ends))
@@ -60,13 +74,14 @@ class Obstacles:
     def add_moving(self) -> None:
         """Blocking objects the mission handles: every step during which one is not carried keeps the side
         rule against its body box where it lies, which moves with the object's variables. All steps, at once:
-        objects are few, and the lazy loop only knows fixed rectangles."""
-        m, st = self.model, self.state
+        objects are few, and the lazy loop only knows fixed rectangles. (One robot only: with several, the
+        checker of the mission's references refuses such objects.)"""
+        m, st = self.model, self.fleet.robots[0]
         for j in st.objects:
             o = self.world.object(j)
             if not o.blocks:
                 continue
-            half = (o.size or 0.0) / 2 + self.world.robot.size / 2
+            half = (o.size or 0.0) / 2 + st.robot.size / 2
             for s in range(1, st.K + 1):
                 ox, oy = st.ox[j][s], st.oy[j][s]
                 sides = []
@@ -88,6 +103,32 @@ class Obstacles:
                 m.clause(Literal(b) for b, _ in sides)
                 self.auxiliaries.sides.append(sides)
 
+    def add_separation(self) -> None:
+        """Every two robots, at both ends of every step, apart along one axis by half the sum of their sizes,
+        the same axis and order at both ends: their relative position moves linearly during the step (both
+        move in a straight line in the same time), so it then stays on that side throughout."""
+        m = self.model
+        for a, b in itertools.combinations(self.fleet.robots, 2):
+            gap = (a.robot.size + b.robot.size) / 2
+            for s in range(1, self.fleet.K + 1):
+                sides = []
+                for side, (ca, cb, sign) in {
+                    "left": (a.x, b.x, 1.0),
+                    "right": (a.x, b.x, -1.0),
+                    "below": (a.y, b.y, 1.0),
+                    "above": (a.y, b.y, -1.0),
+                }.items():
+                    # left: a's x at most b's x - gap (sign 1); right: a's x at least b's x + gap (sign -1)
+                    ends = [le((ca[t] - cb[t]) * sign, -gap) for t in (s - 1, s)]
+                    if any(c.never_true() for c in ends):
+                        continue
+                    v = m.binary(f"apart_{a.robot.name}_{b.robot.name}_{side}_{s}")
+                    for c in ends:
+                        m.implies(Literal(v), c)
+                    sides.append((v, ends))
+                m.clause(Literal(v) for v, _ in sides)
+                self.auxiliaries.sides.append(sides)
+
     def add_all(self) -> None:
         for name in self.rects:
             self.add(name)
@@ -98,10 +139,11 @@ class Obstacles:
         Testing the side rule, not mere contact, makes the lazy model converge to the eager one:
         the answer (a plan, or none) is then the eager model's whatever path the solver took.
         """
-        x, y = self.state.x, self.state.y
         hits = set()
-        for s in range(1, self.state.K + 1):
-            a = (values[x[s - 1]], values[y[s - 1]])
-            b = (values[x[s]], values[y[s]])
-            hits.update(name for name, r in self.rects.items() if name not in self.active and not side_rule_holds(a, b, r))
+        for st, rects in zip(self.fleet.robots, self.rects_of):
+            x, y = st.x, st.y
+            for s in range(1, st.K + 1):
+                a = (values[x[s - 1]], values[y[s - 1]])
+                b = (values[x[s]], values[y[s]])
+                hits.update(name for name, r in rects.items() if name not in self.active and not side_rule_holds(a, b, r))
         return sorted(hits)
