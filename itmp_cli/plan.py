@@ -30,6 +30,7 @@ class Objective(enum.StrEnum):
     MANHATTAN = "manhattan"
     EUCLIDEAN = "euclidean"
     WAYPOINTS = "waypoints"
+    MAKESPAN = "makespan"
     FEASIBLE = "feasible"
 
 
@@ -69,6 +70,7 @@ class Waypoint:
 @dataclass
 class Plan:
     waypoints: list[Waypoint]
+    """The robot's waypoints; with several robots, the first robot's (``robots`` has them all)."""
     status: str
     objective_kind: str
     objective_value: float
@@ -87,6 +89,8 @@ class Plan:
     """Each criterion of the objective sequence and its value."""
     refinement: dict[str, float] | None = None
     """Euclidean objective: the relative gap reached and the number of rounds."""
+    robots: dict[str, list[Waypoint]] | None = None
+    """With several robots, each robot's waypoints by its id, in the world's order; None with one."""
 
     @property
     def horizon(self) -> int:
@@ -114,7 +118,11 @@ class Plan:
             "horizon": self.horizon,
             "solver": solver,
             "verified": self.verified,
-            "waypoints": [w.to_json() for w in self.waypoints],
+            **(
+                {"waypoints": [w.to_json() for w in self.waypoints]}
+                if self.robots is None
+                else {"robots": [{"id": r, "waypoints": [w.to_json() for w in ws]} for r, ws in self.robots.items()]}
+            ),
             "tasks": [{"task": t, "k": k} for k, t in self.tasks],
         }
 

@@ -11,7 +11,7 @@ from ..spec import ast
 from ..spec.format import format_formula, format_point
 from ..spec.parser import closest
 from ..world import HOME, World
-from .verify import truth_values
+from .verify import truth_values, unqualified
 
 
 def _locate(text: str, path: str, word: str) -> SourceLocation:
@@ -42,6 +42,28 @@ def check_references(mission: ast.Mission, world: World, text: str) -> None:
         have = ", ".join(sorted(world.regions)) or "none"
         hint = _name_hint(name, world.regions, world.locations, f"a location: write at({name})")
         raise SpecError(f"unknown region '{name}'{hint} (the world's regions: {have})", _locate(text, mission.source, name))
+    ids = [r.name for r in world.robots]
+    for name in sorted(mission.robots() - set(ids)):
+        meant = closest(name, ids)
+        hint = "" if meant is None else f"; did you mean '{meant}'?"
+        raise SpecError(
+            f"unknown robot '{name}'{hint} (the world's robots: {', '.join(ids)})", _locate(text, mission.source, name)
+        )
+    if len(ids) > 1:
+        for atom in sorted(unqualified(mission.formula)):
+            word = re.match(r"[A-Za-z_]+", atom).group(0)
+            raise SpecError(
+                f"'{atom}' does not say which robot it is about, and the world has several ({', '.join(ids)}): write "
+                f"{atom}@{ids[0]}, or put it on a line '{ids[0]}: ...' whose atoms are {ids[0]}'s",
+                _locate(text, mission.source, word),
+            )
+        moved = sorted(o.id for o in world.objects if o.blocks and o.id in mission.objects())
+        if moved:
+            raise SpecError(
+                f"object {moved[0]} blocks and the mission handles it: with several robots, only objects that "
+                "do not block can be carried (not supported yet)",
+                _locate(text, mission.source, str(moved[0])),
+            )
 
 
 def _name_hint(name: str, known: Iterable[str], other_kind: Iterable[str], as_other: str) -> str:
@@ -69,7 +91,7 @@ def warnings_for(mission: ast.Mission, world: World | None = None, foresee: bool
             f"cross it between two instants; to keep the whole path out, write 'G !through({region})' (or mark the "
             "region keep_out: true in the world)"
         )
-    if foresee and world is not None and not isinstance(mission.formula, ast.Task):
+    if foresee and world is not None and len(world.robots) == 1 and not isinstance(mission.formula, ast.Task):
         fatal = certain_failures(mission, world)
         found.extend(f"{mission.source}: {reason}, so no plan exists" for reason in fatal)
         found.extend(f"{mission.source}: {r}" for r in _impossible_headings(mission, world).values() if r not in fatal)
@@ -91,6 +113,8 @@ def _unreachable(world: World, p: tuple[float, float]) -> str | None:
 
 def infeasibility_reasons(mission: ast.Mission, world: World) -> list[str]:
     """Certain facts that explain a missing plan: parts that cannot hold (certain_failures), tasks that can never complete."""
+    if len(world.robots) > 1:
+        return []  # the reasons below follow one robot from its start (docs/semantics.md, "Several robots")
     reasons = certain_failures(mission, world)
     for node in sorted({n for n in mission.formula.walk() if isinstance(n, ast.Task)}, key=format_formula):
         text = format_formula(node)
@@ -128,6 +152,8 @@ def certain_failures(mission: ast.Mission, world: World) -> list[str]:
     """Parts of the mission that cannot hold, known before any solve: each is a reason for "no plan"
     and a warning of ``itmp check``. Three kinds: what instant 0 decides, headings outside the
     world's heading set, and bounded deadlines nearer than the fewest steps the geometry needs."""
+    if len(world.robots) > 1:
+        return []
     found = _false_at_start(mission, world)
     impossible = _impossible_headings(mission, world)
     if impossible and _never(mission.formula, set(impossible)):

@@ -15,7 +15,7 @@ from typing import Any
 from ..plan import HANDLING, Objective, Primitive
 from ..spec import ast
 from ..spec.format import format_formula, format_number, format_point
-from ..world import HOME, World, normalise_heading, pose_offset
+from ..world import HOME, Robot, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
 PRIMITIVES = tuple(Primitive)
@@ -68,13 +68,19 @@ class _State:
 
 @dataclass(frozen=True)
 class _Trace:
-    states: tuple[_State, ...]
+    robots: dict[str, tuple[_State, ...]]
+    """Each robot's states by its id, in the world's order; one entry in a one-robot world."""
     objective_kind: str | None
     """None for a plain trace without ``objective``: nothing reported, nothing to compare."""
     objective_values: dict[str, float]
     """Each criterion of a lexicographic objective (``kind`` a comma-separated sequence) and its value."""
     claims: dict[str, Any]
     """What the plan says about itself beyond its waypoints (horizon, bound, optimality), to hold against them."""
+
+    @property
+    def states(self) -> tuple[_State, ...]:
+        """The first robot's states (the only robot's, in a one-robot world)."""
+        return next(iter(self.robots.values()))
 
     @property
     def horizon(self) -> int:
@@ -102,7 +108,7 @@ def _pair(value: Any, k: int, what: str) -> XY:
     return (_number(value[0], k, what), _number(value[1], k, what))
 
 
-def _read_waypoint(raw: Any, k: int, before: _State | None, world: World) -> _State:
+def _read_waypoint(raw: Any, k: int, before: _State | None, world: World, robot: Robot) -> _State:
     """Waypoint k as given; what it leaves out is what follows from the one before and its primitive."""
     if not isinstance(raw, dict):
         raise PlanFormatError(k, f"waypoint {k} is not a JSON object")
@@ -134,7 +140,7 @@ def _read_waypoint(raw: Any, k: int, before: _State | None, world: World) -> _St
         positions = {int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()}
     else:
         positions = {
-            o.id: _front_of(x, y, theta, world, o.id)
+            o.id: _front_of(x, y, theta, world, o.id, robot)
             if carrying == o.id
             else (o.position if before is None else before.objects.get(o.id, o.position))
             for o in world.objects
@@ -160,26 +166,47 @@ def _carried_after(before: _State | None, primitive: str, obj: int | None) -> in
     return obj if primitive == Primitive.PICKUP else before.carrying
 
 
+def _read_states(waypoints: Any, world: World, robot: Robot) -> tuple[_State, ...]:
+    if not isinstance(waypoints, list) or not waypoints:
+        raise PlanFormatError(-1, "waypoints must be a list of the states at instants 0..K")
+    states: list[_State] = []
+    for k, raw in enumerate(waypoints):
+        states.append(_read_waypoint(raw, k, states[-1] if states else None, world, robot))
+    return tuple(states)
+
+
+def _read_fleet(plan: dict, world: World) -> dict[str, tuple[_State, ...]]:
+    """Each robot's states: ``waypoints`` in a one-robot world, ``robots: [{id, waypoints}]`` with several."""
+    if len(world.robots) == 1:
+        if "waypoints" not in plan:
+            raise PlanFormatError(-1, "the plan lacks waypoints")
+        return {world.robots[0].name: _read_states(plan["waypoints"], world, world.robots[0])}
+    entries = plan.get("robots")
+    ids = [r.name for r in world.robots]
+    if not isinstance(entries, list) or not all(isinstance(e, dict) and "waypoints" in e for e in entries):
+        raise PlanFormatError(-1, f"a plan of robots {', '.join(ids)} lists robots: [{{id, waypoints}}, ...]")
+    if [e.get("id") for e in entries] != ids:
+        listed = ", ".join(str(e.get("id")) for e in entries)
+        raise PlanFormatError(-1, f"the plan's robots are {listed}; the world's are {', '.join(ids)}, in this order")
+    fleet = {e["id"]: _read_states(e["waypoints"], world, world.robot_named(e["id"])) for e in entries}
+    if len({len(states) for states in fleet.values()}) > 1:
+        raise PlanFormatError(-1, "every robot's waypoints must cover the same instants 0..K")
+    return fleet
+
+
 def _read_trace(plan: Any, world: World) -> _Trace:
     if not isinstance(plan, dict):
         raise PlanFormatError(-1, "the plan is not a JSON object")
-    if "waypoints" not in plan:
-        raise PlanFormatError(-1, "the plan lacks waypoints")
-    waypoints = plan["waypoints"]
-    if not isinstance(waypoints, list) or not waypoints:
-        raise PlanFormatError(-1, "waypoints must be a list of the states at instants 0..K")
+    fleet = _read_fleet(plan, world)
     horizon = plan.get("horizon")
     if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0):
         raise PlanFormatError(-1, f"horizon must be a non-negative integer, got {horizon!r}")
     kind, values = _read_objective(plan.get("objective"))
-    states: list[_State] = []
-    for k, raw in enumerate(waypoints):
-        states.append(_read_waypoint(raw, k, states[-1] if states else None, world))
     claims = {key: plan[key] for key in ("horizon", "optimality", "status") if plan.get(key) is not None}
     bound = plan["objective"].get("bound") if kind is not None else None
     if bound is not None:
         claims["bound"] = _number(bound, -1, "objective.bound")
-    return _Trace(tuple(states), kind, values, claims)
+    return _Trace(fleet, kind, values, claims)
 
 
 def _read_objective(objective: Any) -> tuple[str | None, dict[str, float]]:
@@ -221,13 +248,13 @@ def _heading_in(heading: float, allowed: tuple[float, ...]) -> bool:
     return any(_same_heading(heading, h) for h in allowed)
 
 
-def _front(state: _State, world: World, obj: int) -> XY:
+def _front(state: _State, world: World, obj: int, robot: Robot) -> XY:
     """Where the robot holds object ``obj``: half its side ahead, plus half the object's if it has a size."""
-    return _front_of(state.x, state.y, state.theta, world, obj)
+    return _front_of(state.x, state.y, state.theta, world, obj, robot)
 
 
-def _front_of(x: float, y: float, theta: float, world: World, obj: int) -> XY:
-    dx, dy = pose_offset(world.robot.size + (world.object(obj).size or 0.0), theta)
+def _front_of(x: float, y: float, theta: float, world: World, obj: int, robot: Robot) -> XY:
+    dx, dy = pose_offset(robot.size + (world.object(obj).size or 0.0), theta)
     return (x + dx, y + dy)
 
 
@@ -242,9 +269,23 @@ def _holding(obj: int | None) -> str:
 # --------------------------------------------------------------------------- geometry and primitives
 
 
-def _check_start(trace: _Trace, world: World) -> list[Violation]:
+def _label(world: World, robot: Robot) -> str:
+    """How messages name a robot: nothing in a one-robot world, ``robot r1: `` with several."""
+    return f"robot {robot.name}: " if len(world.robots) > 1 else ""
+
+
+def _per_robot(trace: _Trace, world: World, check: Callable[..., list[Violation]]) -> list[Violation]:
+    """A one-robot check run on every robot's states, its messages naming the robot where there are several."""
+    found = []
+    for name, states in trace.robots.items():
+        robot = world.robot_named(name)
+        found += [Violation(v.k, v.kind, _label(world, robot) + v.message) for v in check(states, world, robot)]
+    return found
+
+
+def _check_start(states: tuple[_State, ...], world: World, robot: Robot) -> list[Violation]:
     """Waypoint 0 must be the world's initial state, or the plan solves another problem."""
-    first, robot = trace.states[0], world.robot
+    first = states[0]
     found: list[Violation] = []
     if not _close(first.position, robot.start) or not _same_heading(first.theta, robot.heading):
         found.append(
@@ -270,7 +311,7 @@ def _check_start(trace: _Trace, world: World) -> list[Violation]:
     return found
 
 
-def _check_workspace(trace: _Trace, world: World) -> list[Violation]:
+def _check_workspace(states: tuple[_State, ...], world: World, robot: Robot) -> list[Violation]:
     ws = world.workspace
     return [
         Violation(
@@ -279,7 +320,7 @@ def _check_workspace(trace: _Trace, world: World) -> list[Violation]:
             f"the robot at {format_point(s.position)} (k={s.k}) is outside the workspace "
             f"x in [{ws.x.lo:g}, {ws.x.hi:g}], y in [{ws.y.lo:g}, {ws.y.hi:g}]",
         )
-        for s in trace.states
+        for s in states
         if not ws.contains(s.position, margin=TOLERANCE)
     ]
 
@@ -298,11 +339,12 @@ def _enters_open_box(a: XY, b: XY, lo: XY, hi: XY) -> bool:
     return t_enter < t_exit and t_enter < 1 and t_exit > 0
 
 
-def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
+def _check_collisions(states: tuple[_State, ...], world: World, robot: Robot) -> list[Violation]:
     """Exact segment test against each inflated obstacle shrunk by τ: touching and τ-deep grazing are allowed."""
     found: list[Violation] = []
-    for prev, cur in zip(trace.states, trace.states[1:]):
-        for name, rect in world.inflated_obstacles():
+    obstacles = world.inflated_obstacles(robot)
+    for prev, cur in zip(states, states[1:]):
+        for name, rect in obstacles:
             lo = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE)
             hi = (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
             if _enters_open_box(prev.position, cur.position, lo, hi):
@@ -312,13 +354,13 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
                         "collision",
                         f"step {prev.k} -> {cur.k} ({cur.primitive}) from {format_point(prev.position)} "
                         f"to {format_point(cur.position)} crosses {world.describe_obstacle(name)} inflated by "
-                        f"the clearance {world.robot.clearance:g}",
+                        f"the clearance {robot.clearance:g}",
                     )
                 )
         for o in world.objects:
             if not o.blocks or o.id in (prev.carrying, cur.carrying) or o.id not in cur.objects:
                 continue
-            (ox, oy), half = cur.objects[o.id], (o.size or 0.0) / 2 + world.robot.size / 2 - TOLERANCE
+            (ox, oy), half = cur.objects[o.id], (o.size or 0.0) / 2 + robot.size / 2 - TOLERANCE
             if _enters_open_box(prev.position, cur.position, (ox - half, oy - half), (ox + half, oy + half)):
                 found.append(
                     Violation(
@@ -331,7 +373,35 @@ def _check_collisions(trace: _Trace, world: World) -> list[Violation]:
     return found
 
 
-def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
+def _check_separation(trace: _Trace, world: World) -> list[Violation]:
+    """Every two robots apart over continuous time: both move along straight segments in the same time, so
+    their relative position moves along the segment from its value at k-1 to its value at k, which must not
+    enter the open square of half-side (size_a + size_b)/2 around the origin, shrunk by τ."""
+    found: list[Violation] = []
+    names = list(trace.robots)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            half = (world.robot_named(a).size + world.robot_named(b).size) / 2 - TOLERANCE
+            sa, sb = trace.robots[a], trace.robots[b]
+            for k in range(len(sa)):
+                before = k - 1 if k > 0 else 0
+                rel0 = (sa[before].x - sb[before].x, sa[before].y - sb[before].y)
+                rel1 = (sa[k].x - sb[k].x, sa[k].y - sb[k].y)
+                if (k > 0 or len(sa) == 1) and _enters_open_box(rel0, rel1, (-half, -half), (half, half)):
+                    what = f"in step {before} -> {k}" if k > 0 else "at k=0"
+                    found.append(
+                        Violation(
+                            k,
+                            "robots",
+                            f"robots {a} and {b} come closer than {format_number(half + TOLERANCE)} along both x and y "
+                            f"{what} (from {format_point(sa[before].position)} and {format_point(sb[before].position)} "
+                            f"to {format_point(sa[k].position)} and {format_point(sb[k].position)})",
+                        )
+                    )
+    return found
+
+
+def _step_problems(prev: _State, cur: _State, world: World, robot: Robot) -> list[str]:
     """What step cur.k breaks of its primitive's precondition (at prev) and effect (at cur)."""
     problems: list[str] = []
     if cur.primitive == Primitive.GOTO:
@@ -363,9 +433,9 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     if cur.primitive == Primitive.PICKUP:
         if prev.carrying is not None:
             problems.append(f"starts {_holding(prev.carrying)}, not empty-handed")
-        if not _close(_front(prev, world, j), prev.objects[j]):
+        if not _close(_front(prev, world, j, robot), prev.objects[j]):
             problems.append(
-                f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world, j))} "
+                f"is not posed in front of object {j}: the robot faces {format_point(_front(prev, world, j, robot))} "
                 f"but the object is at {format_point(prev.objects[j])}"
             )
         if cur.carrying != j:
@@ -382,32 +452,73 @@ def _step_problems(prev: _State, cur: _State, world: World) -> list[str]:
     return problems
 
 
-def _check_steps(trace: _Trace, world: World) -> list[Violation]:
+def _check_steps(states: tuple[_State, ...], world: World, robot: Robot) -> list[Violation]:
     found: list[Violation] = []
-    for prev, cur in zip(trace.states, trace.states[1:]):
+    for prev, cur in zip(states, states[1:]):
         label = cur.primitive if cur.object is None else f"{cur.primitive}[{cur.object}]"
         found += [
             Violation(cur.k, "primitive", f"step {prev.k} -> {cur.k} ({label}) {problem}")
-            for problem in _step_problems(prev, cur, world)
+            for problem in _step_problems(prev, cur, world, robot)
         ]
     return found
 
 
-def _check_objects(trace: _Trace, world: World) -> list[Violation]:
-    """A carried object sits in front of the robot; any other object stays where it is."""
+def _check_custody(trace: _Trace, world: World) -> list[Violation]:
+    """With several robots: they agree on where every object lies, no two hold one object, a robot picks up
+    only what no other robot holds, and an object moves only while one robot holds it throughout the step."""
+    if len(trace.robots) == 1:
+        return []
     found: list[Violation] = []
-    for s in trace.states:
-        if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world, s.carrying)):
+    fleet = list(trace.robots.items())
+    for k in range(trace.horizon + 1):
+        first = fleet[0][1][k]
+        for name, states in fleet[1:]:
+            differ = [j for j in first.objects if not _close(first.objects[j], states[k].objects[j])]
+            found += [
+                Violation(k, "object", f"robots {fleet[0][0]} and {name} place object {j} differently at k={k}") for j in differ
+            ]
+        for o in world.objects:
+            holders = [name for name, states in fleet if states[k].carrying == o.id]
+            if len(holders) > 1:
+                found.append(Violation(k, "object", f"object {o.id} is carried by {' and '.join(holders)} at once at k={k}"))
+            if k == 0:
+                continue
+            for name, states in fleet:
+                cur = states[k]
+                others = [n for n, st in fleet if n != name and st[k - 1].carrying == o.id]
+                if cur.primitive == Primitive.PICKUP and cur.object == o.id and others:
+                    found.append(Violation(k, "object", f"robot {name} picks up object {o.id} while robot {others[0]} holds it"))
+            kept = any(st[k - 1].carrying == o.id == st[k].carrying for _, st in fleet)
+            if not kept and not _close(first.objects[o.id], fleet[0][1][k - 1].objects[o.id]):
+                found.append(
+                    Violation(
+                        k,
+                        "object",
+                        f"object {o.id} moves from {format_point(fleet[0][1][k - 1].objects[o.id])} to "
+                        f"{format_point(first.objects[o.id])} in step {k - 1} -> {k} without one robot holding it",
+                    )
+                )
+    return found
+
+
+def _check_objects(states: tuple[_State, ...], world: World, robot: Robot) -> list[Violation]:
+    """A carried object sits in front of the robot; any other object stays where it is (with several robots,
+    where they are moved by whom is _check_custody's)."""
+    found: list[Violation] = []
+    for s in states:
+        if s.carrying is not None and not _close(s.objects[s.carrying], _front(s, world, s.carrying, robot)):
             found.append(
                 Violation(
                     s.k,
                     "object",
                     f"object {s.carrying} is carried at k={s.k}, so it must be at "
-                    f"{format_point(_front(s, world, s.carrying))}, but it is at "
+                    f"{format_point(_front(s, world, s.carrying, robot))}, but it is at "
                     f"{format_point(s.objects[s.carrying])}",
                 )
             )
-    for prev, cur in zip(trace.states, trace.states[1:]):
+    if len(world.robots) > 1:
+        return found
+    for prev, cur in zip(states, states[1:]):
         for o in world.objects:
             held_throughout = prev.carrying == o.id == cur.carrying
             if not held_throughout and not _close(prev.objects[o.id], cur.objects[o.id]):
@@ -424,13 +535,17 @@ def _check_objects(trace: _Trace, world: World) -> list[Violation]:
 
 
 def _criterion(trace: _Trace, kind: str) -> float:
-    steps = list(zip(trace.states, trace.states[1:]))
+    """A criterion's value over all robots: lengths and GoTo steps summed, the makespan the last step in
+    which some robot does anything but Stay."""
+    steps = [pair for states in trace.robots.values() for pair in zip(states, states[1:])]
     if kind == Objective.MANHATTAN:
         return math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
     if kind == Objective.EUCLIDEAN:
         return math.fsum(math.hypot(b.x - a.x, b.y - a.y) for a, b in steps)
     if kind == Objective.WAYPOINTS:
-        return float(sum(1 for state in trace.states if state.primitive == Primitive.GOTO))
+        return float(sum(1 for _, b in steps if b.primitive == Primitive.GOTO))
+    if kind == Objective.MAKESPAN:
+        return float(max((b.k for _, b in steps if b.primitive != Primitive.STAY), default=0))
     return 0.0
 
 
@@ -506,6 +621,7 @@ class _Evaluator:
     """Truth of formula nodes at instants, straight from the semantics table, memoised per (node, k)."""
 
     def __init__(self, trace: _Trace, world: World):
+        self.robots = trace.robots
         self.states = trace.states
         self.last = trace.horizon
         self.world = world
@@ -517,11 +633,26 @@ class _Evaluator:
             self.memo[key] = self._compute(node, k)
         return self.memo[key]
 
-    def _point(self, target: ast.Target) -> XY:
-        return self.world.point(ast.place(target))
+    def _point(self, target: ast.Target, robot: str) -> XY:
+        return self.world.point(ast.place(target), self.world.robot_named(robot))
 
-    def _step_is(self, k: int, primitive: str, obj: int | None) -> bool:
-        return k > 0 and self.states[k].primitive == primitive and self.states[k].object == obj
+    def _step_is(self, robot: str, k: int, primitive: str, obj: int | None) -> bool:
+        s = self.robots[robot][k]
+        return k > 0 and s.primitive == primitive and s.object == obj
+
+    def _doers(self, robot: str | None) -> list[str]:
+        """Who may do a task: the robot it names, or any robot."""
+        return list(self.robots) if robot is None else [robot]
+
+    def _one(self, robot: str | None) -> str:
+        """Whom a state atom is about: the robot it names, or the only one (_blocking_problems refuses
+        unqualified state atoms where there are several)."""
+        return robot if robot is not None else next(iter(self.robots))
+
+    def _went(self, robot: str, k: int, target: ast.Target) -> bool:
+        return self._step_is(robot, k, Primitive.GOTO, None) and _close(
+            self.robots[robot][k].position, self._point(target, robot)
+        )
 
     def _value(self, term: ast.LinTerm, k: int) -> float:
         total = term.const
@@ -529,8 +660,8 @@ class _Evaluator:
             instant = k
             for run in shifted.shifts:  # next/prev from the outermost in; past the ends the trace stutters
                 instant = min(max(instant + run, 0), self.last)
-            s = self.states[instant]
             var = shifted.var
+            s = self.robots[self._one(var.robot or None)][instant]
             if var.obj is None:
                 total += coef * {"x": s.x, "y": s.y, "theta": s.theta}[var.name]
             else:
@@ -554,30 +685,35 @@ class _Evaluator:
         return range(i + 1, self.last + 1) if bound is None else self._window(i, bound)
 
     def _compute(self, node: ast.Formula, k: int) -> bool:
-        s, holds = self.states[k], self.holds
+        holds = self.holds
+        robot = getattr(node, "robot", None) if isinstance(node, ast.ROBOT_ATOMS) else None
+        s = self.robots[self._one(robot)][k]
         match node:
             case ast.Const(value):
                 return value
-            case ast.PickUp(obj):
-                return self._step_is(k, Primitive.PICKUP, obj)
+            case ast.PickUp(obj):  # by the robot named, or by any robot
+                return any(self._step_is(r, k, Primitive.PICKUP, obj) for r in self._doers(robot))
             case ast.DropOff(obj, None):
-                return self._step_is(k, Primitive.DROPOFF, obj)
+                return any(self._step_is(r, k, Primitive.DROPOFF, obj) for r in self._doers(robot))
             case ast.DropOff(obj, target):
-                return self._step_is(k, Primitive.DROPOFF, obj) and _close(s.objects[obj], self._point(target))
+                return any(self._step_is(r, k, Primitive.DROPOFF, obj) for r in self._doers(robot)) and _close(
+                    s.objects[obj], self._point(target, self._one(robot))
+                )
             case ast.GoTo(target):
-                return self._step_is(k, Primitive.GOTO, None) and _close(s.position, self._point(target))
-            case ast.GoHome():
-                return self._step_is(k, Primitive.GOTO, None) and _close(s.position, self._point(HOME))
+                return any(self._went(r, k, target) for r in self._doers(robot))
+            case ast.GoHome():  # unqualified: every robot completes its GoTo home at k
+                return all(self._went(r, k, HOME) for r in self._doers(robot))
             case ast.Carrying(obj):
                 return s.carrying == obj
             case ast.At(target):
-                return _close(s.position, self._point(target))
+                return _close(s.position, self._point(target, self._one(robot)))
             case ast.Home():
-                return _close(s.position, self._point(HOME))
+                return _close(s.position, self._point(HOME, self._one(robot)))
             case ast.Through(region):  # the step into k meets the region's interior, shrunk by τ
                 rect = self.world.regions[region]
                 lo, hi = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE), (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
-                return k > 0 and _enters_open_box(self.states[k - 1].position, s.position, lo, hi)
+                before = self.robots[self._one(robot)][k - 1] if k > 0 else s
+                return k > 0 and _enters_open_box(before.position, s.position, lo, hi)
             case ast.In(region):
                 rect = self.world.regions[region]
                 return all(
@@ -672,12 +808,14 @@ def _blocking_problems(formula: ast.Formula, world: World, trace: _Trace) -> lis
     ids = {o.id for o in world.objects}
     found = [
         Violation(s.k, "object", f"waypoint {s.k} lists objects {sorted(s.objects)}, the world has {sorted(ids)}")
-        for s in trace.states
+        for states in trace.robots.values()
+        for s in states
         if set(s.objects) != ids
     ]
     found += [
         Violation(s.k, "object", f"waypoint {s.k} carries object {s.carrying}, which the world does not have")
-        for s in trace.states
+        for states in trace.robots.values()
+        for s in states
         if s.carrying is not None and s.carrying not in ids
     ]
     mission = ast.Mission(formula)
@@ -694,6 +832,26 @@ def _blocking_problems(formula: ast.Formula, world: World, trace: _Trace) -> lis
         Violation(-1, "spec", f"the mission mentions region '{name}', which the world does not have")
         for name in sorted(regions - set(world.regions))
     ]
+    found += [
+        Violation(-1, "spec", f"the mission mentions robot '{name}', which the world does not have")
+        for name in sorted(mission.robots() - {r.name for r in world.robots})
+    ]
+    if len(world.robots) > 1:
+        found += [
+            Violation(-1, "spec", f"'{text}' does not say which robot it is about, and the world has several")
+            for text in sorted(unqualified(formula))
+        ]
+    return found
+
+
+def unqualified(formula: ast.Formula) -> set[str]:
+    """The state atoms and pose variables of a formula that name no robot (each as the mission spells it)."""
+    found = set()
+    for node in formula.walk():
+        if isinstance(node, ast.STATE_ATOMS) and node.robot is None:
+            found.add(format_formula(node))
+        elif isinstance(node, ast.Relation):
+            found.update(str(v.var) for v, _ in node.lhs.coefs + node.rhs.coefs if v.var.obj is None and not v.var.robot)
     return found
 
 
@@ -708,11 +866,13 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
         return sorted(blocking)
     return sorted(
         [
-            *_check_start(trace, world),
-            *_check_workspace(trace, world),
-            *_check_collisions(trace, world),
-            *_check_steps(trace, world),
-            *_check_objects(trace, world),
+            *_per_robot(trace, world, _check_start),
+            *_per_robot(trace, world, _check_workspace),
+            *_per_robot(trace, world, _check_collisions),
+            *_check_separation(trace, world),
+            *_per_robot(trace, world, _check_steps),
+            *_per_robot(trace, world, _check_objects),
+            *_check_custody(trace, world),
             *_check_spec(formula, trace, world),
             *_check_objective(trace),
             *_check_claims(trace),
@@ -766,7 +926,9 @@ def recomputed(formula: ast.Formula, world: World, plan: dict) -> dict[str, Any]
     return {
         "horizon": trace.horizon,
         "objective": {
-            kind: round(_criterion(trace, kind), 3) for kind in (Objective.MANHATTAN, Objective.EUCLIDEAN, Objective.WAYPOINTS)
+            kind: round(_criterion(trace, kind), 3)
+            for kind in (Objective.MANHATTAN, Objective.EUCLIDEAN, Objective.WAYPOINTS)
+            + ((Objective.MAKESPAN,) if len(trace.robots) > 1 else ())
         },
         "tasks": [{"k": k, "task": task} for k, task in _tasks_on(formula, trace, world)],
     }

@@ -35,6 +35,17 @@ class Attempt:
     """The exact-geometry first plan was taken as it is, without a solve."""
 
 
+COUNTS = (Objective.WAYPOINTS, Objective.MAKESPAN)
+"""Criteria whose values are whole numbers (a count of steps, a step)."""
+
+
+def criterion(encoding: Encoding, kind: Objective) -> LinExpr:
+    """The linear expression a (non-Euclidean) criterion minimises."""
+    if kind == Objective.MANHATTAN:
+        return encoding.motion
+    return encoding.makespan() if kind == Objective.MAKESPAN else encoding.moving_steps()
+
+
 def tolerance(value: float) -> float:
     """The slack within which two objective values count as equal."""
     return IMPROVEMENT * max(1.0, abs(value))
@@ -80,7 +91,7 @@ class HorizonSolver:
             if kind == Objective.EUCLIDEAN:
                 result, euclidean = refine_euclidean(self.solving, encoding, self.request.gap)
             else:
-                expr = encoding.motion if kind == Objective.MANHATTAN else encoding.moving_steps()
+                expr = criterion(encoding, kind)
                 encoding.model.minimise(expr)
                 if i == 0:
                     self.accelerate(encoding, kind, expr, beat)
@@ -96,7 +107,7 @@ class HorizonSolver:
                 results.append(result)
                 break
             results.append(result)
-            score = float(round(result.objective)) if kind == Objective.WAYPOINTS else float(result.objective)
+            score = float(round(result.objective)) if kind in COUNTS else float(result.objective)
             scores.append(score)
             if i < len(self.kinds) - 1:  # hold this criterion at its optimum for the next ones
                 encoding.model.add(le(expr, score + tolerance(score)))

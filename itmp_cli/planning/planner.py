@@ -94,8 +94,11 @@ class Planner:
         outcome = search(horizons, self.request.horizon, self.max_horizon)
         found = self.chosen = outcome.best
         self.search_cut_short, self.search_ran_out, self.search_global = outcome.cut_short, outcome.ran_out, outcome.global_
+        traces = found.encoding.trace(found.result.values)
+        robots = traces if isinstance(traces, dict) else None
         plan = Plan(
-            waypoints=found.encoding.trace(found.result.values),
+            waypoints=next(iter(robots.values())) if robots else traces,
+            robots=robots,
             status=self._status(found.result).value,
             objective_kind=",".join(self.kinds),
             objective_value=found.scores[0],
@@ -109,7 +112,8 @@ class Planner:
             values=dict(zip(self.kinds, found.scores)),
             refinement=None if found.euclidean is None else {k: found.euclidean[k] for k in ("gap", "rounds")},
         )
-        plan.waypoints = tidy_plan(plan, self.mission.formula, self.world)
+        if robots is None:  # tidying knows one robot; a fleet's plan is printed as the solver gave it
+            plan.waypoints = tidy_plan(plan, self.mission.formula, self.world)
         plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
         violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
         if violations:

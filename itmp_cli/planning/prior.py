@@ -43,6 +43,8 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
     first plan of the one that gives it.
     """
     started = time.perf_counter()
+    if len(world.robots) > 1:  # the exact geometry plans for one robot (docs/semantics.md, "Several robots")
+        return Prior(build_ms=(time.perf_counter() - started) * 1000)
     if certain_failures(mission, world):
         raise no_plan(mission, world, "no plan can satisfy the mission in this world, at any horizon")
     geometry = formulation != "slides"  # the slides had no exact geometry

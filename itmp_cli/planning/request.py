@@ -12,7 +12,8 @@ DEFAULT_MAX_HORIZON = 30
 
 
 def parse_objectives(text: str) -> tuple[Objective, ...]:
-    """``waypoints,manhattan`` → (WAYPOINTS, MANHATTAN); ``waypoints`` alone means fewest, then shortest."""
+    """``waypoints,manhattan`` → (WAYPOINTS, MANHATTAN); ``waypoints`` (or ``makespan``) alone means fewest
+    (soonest done), then shortest."""
     parts = tuple(part.strip() for part in text.split(",") if part.strip())
     if not parts or any(p not in tuple(Objective) for p in parts):
         raise InputError(f"unknown objective '{text}'; choose from {', '.join(Objective)}, or a comma-separated sequence")
@@ -23,7 +24,9 @@ def parse_objectives(text: str) -> tuple[Objective, ...]:
         raise InputError("'feasible' cannot be combined with other objectives")
     if Objective.EUCLIDEAN in kinds[:-1]:
         raise InputError("'euclidean' can only be the last objective of a sequence")
-    return (Objective.WAYPOINTS, Objective.MANHATTAN) if kinds == (Objective.WAYPOINTS,) else kinds
+    if kinds in ((Objective.WAYPOINTS,), (Objective.MAKESPAN,)):  # a count has many optima: the shortest of them
+        return (kinds[0], Objective.MANHATTAN)
+    return kinds
 
 
 @dataclass(frozen=True)

@@ -98,6 +98,7 @@ def criteria(points: list[Waypoint]) -> dict[str, float]:
         Objective.MANHATTAN: math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps),
         Objective.EUCLIDEAN: math.fsum(math.hypot(b.x - a.x, b.y - a.y) for a, b in steps),
         Objective.WAYPOINTS: float(sum(w.primitive == Primitive.GOTO for w in points[1:])),
+        Objective.MAKESPAN: float(max((w.k for w in points[1:] if w.primitive != Primitive.STAY), default=0)),
         Objective.FEASIBLE: 0.0,
     }
 

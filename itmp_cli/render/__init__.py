@@ -14,6 +14,10 @@ def render(format_name: str, plan: dict[str, Any], world: World | None = None, f
     """The plan in one of FORMATS; each renderer is imported only when asked for.
 
     ``geojson`` draws the world too, so it needs it; ``frame`` and ``units`` are nav2's (docs/output.md)."""
+    if "robots" in plan and format_name in ("nav2", "geojson"):
+        from ..errors import InputError
+
+        raise InputError(f"--format {format_name} writes one robot's plan; a plan of several robots is json, table or csv")
     if format_name == "table":
         from .table import render_table
 

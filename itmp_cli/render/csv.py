@@ -8,26 +8,33 @@ from typing import Any
 
 
 def render_csv(plan: dict[str, Any]) -> str:
-    ids = sorted({j for w in plan["waypoints"] for j in w["objects"]}, key=int)
-    header = ["k", "primitive", "object", "target_x", "target_y", "x", "y", "theta", "carrying"]
+    """One row per waypoint; with several robots a first column ``robot``, robot after robot."""
+    fleet = [(None, plan["waypoints"])] if "robots" not in plan else [(r["id"], r["waypoints"]) for r in plan["robots"]]
+    ids = sorted({j for _, ws in fleet for w in ws for j in w["objects"]}, key=int)
+    header = ["robot"] * ("robots" in plan) + ["k", "primitive", "object", "target_x", "target_y", "x", "y", "theta", "carrying"]
     header += [f"obj_{j}_{axis}" for j in ids for axis in ("x", "y")]
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header)
-    blank = lambda v: "" if v is None else v  # noqa: E731
-    for w in plan["waypoints"]:
-        target = w["target"] or [None, None]
-        row = [
-            w["k"],
-            w["primitive"],
-            blank(w["object"]),
-            blank(target[0]),
-            blank(target[1]),
-            w["x"],
-            w["y"],
-            w["theta"],
-            blank(w["carrying"]),
-        ]
-        row += [w["objects"][j][axis] for j in ids for axis in (0, 1)]
-        writer.writerow(row)
+    for robot, waypoints in fleet:
+        for w in waypoints:
+            writer.writerow([robot] * (robot is not None) + _row(w, ids))
     return out.getvalue()
+
+
+def _row(w: dict[str, Any], ids: list[str]) -> list[Any]:
+    blank = lambda v: "" if v is None else v  # noqa: E731
+    target = w["target"] or [None, None]
+    row = [
+        w["k"],
+        w["primitive"],
+        blank(w["object"]),
+        blank(target[0]),
+        blank(target[1]),
+        w["x"],
+        w["y"],
+        w["theta"],
+        blank(w["carrying"]),
+    ]
+    row += [w["objects"][j][axis] for j in ids for axis in (0, 1)]
+    return row

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..io_util import write_atomic_with
-from ..plan import HANDLING
+from ..plan import HANDLING, Primitive
 from ..spec.format import format_number
 from ..world import Rect, World
 
@@ -45,6 +45,8 @@ LOAD_COLOUR = "#f0a030"
 TASK_COLOUR = "#c0262d"
 OBJECT_COLOUR = "#8a4fbf"
 PLACE_COLOUR = "#2b7a3d"
+FLEET_COLOURS = ("#1f5fbf", "#d4541a", "#2a9d8f", "#9b2fae", "#6b7a12", "#b5176b")
+"""One colour per robot of a fleet, in the world's order (repeated past six)."""
 
 # Where a label may sit relative to its point, in points, most preferred first.
 _DIRECTIONS = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
@@ -101,9 +103,10 @@ def _legend(ax: Axes) -> None:
     from matplotlib.lines import Line2D
 
     handles, names = ax.get_legend_handles_labels()
-    at = names.index("path") + 1
-    handles.insert(at, Line2D([], [], color=PATH_COLOUR, marker=">", markersize=5, linewidth=1))
-    names.insert(at, "heading")
+    if "path" in names:  # a one-robot plan draws its headings
+        at = names.index("path") + 1
+        handles.insert(at, Line2D([], [], color=PATH_COLOUR, marker=">", markersize=5, linewidth=1))
+        names.insert(at, "heading")
     ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8.5, frameon=False)
 
 
@@ -150,10 +153,64 @@ def _draw(ax: Axes, plan: dict[str, Any], world: World) -> _Scene:
     ax.set_ylabel("y")
     scene = _Scene()
     _draw_world(ax, world)
-    _draw_path(ax, plan, world, span, scene)
+    if "robots" in plan:
+        _draw_fleet(ax, plan, world, scene)
+    else:
+        _draw_path(ax, plan, world, span, scene)
     _draw_objects(ax, plan, scene)
     _draw_places(ax, world, scene)
     return scene
+
+
+def _waits(waypoints: list[dict[str, Any]], others: list[list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """The waypoints at which a robot ends a Stay while another robot moves, before its own last action."""
+    last = max((w["k"] for w in waypoints if w["primitive"] != Primitive.STAY), default=0)
+    moving = {w["k"] for ws in others for w in ws if w["primitive"] == Primitive.GOTO}
+    return [w for w in waypoints if w["primitive"] == Primitive.STAY and w["k"] < last and w["k"] in moving]
+
+
+def _draw_fleet(ax: Axes, plan: dict[str, Any], world: World, scene: _Scene) -> None:
+    """Each robot's path in its own colour, its footprint at the start, its waypoints numbered, and a ring
+    where it waits for the others."""
+    from matplotlib.patches import Polygon
+
+    fleet = [(r["id"], r["waypoints"]) for r in plan["robots"]]
+    for n, (name, waypoints) in enumerate(fleet):
+        colour = FLEET_COLOURS[n % len(FLEET_COLOURS)]
+        xs, ys = [w["x"] for w in waypoints], [w["y"] for w in waypoints]
+        ax.plot(xs, ys, color=colour, linewidth=1.6, zorder=5, label=f"robot {name}")
+        ax.plot(xs, ys, linestyle="none", marker="o", markersize=4.5, markerfacecolor="white", markeredgecolor=colour, zorder=7)
+        scene.lines += zip(zip(xs, ys), zip(xs[1:], ys[1:]))
+        start = waypoints[0]
+        size = world.robot_named(name).size
+        ax.add_patch(
+            Polygon(
+                _footprint((start["x"], start["y"]), start["theta"], size),
+                closed=True,
+                facecolor=colour,
+                alpha=0.2,
+                edgecolor=colour,
+                linewidth=0.6,
+                zorder=4.5,
+            )
+        )
+        for p, ks in _by_position(((w["x"], w["y"]), w["k"]) for w in waypoints).items():
+            scene.markers.append(p)
+            scene.labels.append(_Label(p, f"{name}: " + ",".join(map(str, ks)), dict(color=colour, fontsize=8.5)))
+        waits = _waits(waypoints, [ws for other, ws in fleet if other != name])
+        if waits:
+            ax.plot(
+                [w["x"] for w in waits],
+                [w["y"] for w in waits],
+                linestyle="none",
+                marker="o",
+                markersize=13,
+                markerfacecolor="none",
+                markeredgecolor=colour,
+                markeredgewidth=1.8,
+                zorder=8,
+                label=f"{name} waits",
+            )
 
 
 def _draw_world(ax: Axes, world: World) -> None:
@@ -171,7 +228,7 @@ def _draw_world(ax: Axes, world: World) -> None:
         ax.add_patch(patch)
         patch.set_clip_path(area)  # what lies beyond the workspace is of no interest
 
-    clearance = format_number(world.robot.clearance)
+    clearance = format_number(world.robots[0].clearance)
     for i, (_, r) in enumerate(world.inflated_obstacles()):
         rect(r, f"obstacle + clearance {clearance}" if i == 0 else None, facecolor="#c4c4c4", edgecolor="none", zorder=1)
     for i, (ob, key) in enumerate(zip(world.obstacles, world.obstacle_keys())):
@@ -246,7 +303,7 @@ def _draw_path(ax: Axes, plan: dict[str, Any], world: World, span: float, scene:
             )
 
     events = _events(plan)
-    size = world.robot.size
+    size = world.robots[0].size
     task_poses = {(waypoints[k]["x"], waypoints[k]["y"], waypoints[k]["theta"]) for k in {0, *events}}
     for n, (x, y, theta) in enumerate(sorted(task_poses)):
         ax.add_patch(
@@ -330,7 +387,8 @@ def _events(plan: dict[str, Any]) -> dict[int, list[str]]:
 
 def _draw_objects(ax: Axes, plan: dict[str, Any], scene: _Scene) -> None:
     """Each object where it starts (hollow) and where the plan leaves it (filled)."""
-    start, end = plan["waypoints"][0]["objects"], plan["waypoints"][-1]["objects"]
+    waypoints = plan["waypoints"] if "robots" not in plan else plan["robots"][0]["waypoints"]
+    start, end = waypoints[0]["objects"], waypoints[-1]["objects"]
     ids = sorted(start, key=int)
     if not ids:
         return
@@ -354,7 +412,10 @@ def _draw_objects(ax: Axes, plan: dict[str, Any], scene: _Scene) -> None:
 
 def _draw_places(ax: Axes, world: World, scene: _Scene) -> None:
     """Named locations, the robot's home among them, since a mission can name it."""
-    places = {"home": world.robot.home_point, **world.locations}
+    homes = (
+        {"home": world.robots[0].home_point} if len(world.robots) == 1 else {f"home@{r.name}": r.home_point for r in world.robots}
+    )
+    places = {**homes, **world.locations}
     ax.plot(
         [p[0] for p in places.values()],
         [p[1] for p in places.values()],

@@ -78,29 +78,21 @@ def _rows(waypoints: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
     return rows
 
 
+def _waits(waypoints: list[dict[str, Any]], others: list[list[dict[str, Any]]]) -> set[int]:
+    """The instants at which a robot ends a Stay while another robot moves, before its own last action: where
+    it waits for the others (with several robots)."""
+    last = max((w["k"] for w in waypoints if w["primitive"] != Primitive.STAY), default=0)
+    moving = {w["k"] for ws in others for w in ws if w["primitive"] == Primitive.GOTO}
+    return {w["k"] for w in waypoints if w["primitive"] == Primitive.STAY and w["k"] < last and w["k"] in moving}
+
+
 def render_table(plan: dict[str, Any]) -> str:
-    table = Table(title="Waypoints", title_justify="left")
-    for header, justify in (
-        ("k", "right"),
-        ("primitive", "left"),
-        ("x", "right"),
-        ("y", "right"),
-        ("θ", "right"),
-        ("carrying", "right"),
-        ("objects", "left"),
-    ):
-        table.add_column(header, justify=justify)
-    for w, k in _rows(plan["waypoints"]):
-        objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
-        table.add_row(
-            k,
-            _primitive(w),
-            format_number(w["x"]),
-            format_number(w["y"]),
-            format_number(w["theta"]),
-            "" if w["carrying"] is None else str(w["carrying"]),
-            objects,
-        )
+    """One table of waypoints per robot (one table in a one-robot world), then the summary."""
+    if "robots" not in plan:
+        tables = [_table("Waypoints", plan["waypoints"], set())]
+    else:
+        fleet = [(r["id"], r["waypoints"]) for r in plan["robots"]]
+        tables = [_table(f"Waypoints of robot {name}", ws, _waits(ws, [o for n, o in fleet if n != name])) for name, ws in fleet]
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", _status(plan)),
@@ -113,6 +105,33 @@ def render_table(plan: dict[str, Any]) -> str:
     if "build_ms" in plan["solver"]:
         summary.append(("time", f"build {plan['solver']['build_ms']:.1f} ms, solve {plan['solver']['solve_ms']:.1f} ms"))
     width = max(len(k) for k, _ in summary)
-    lines = [line.rstrip() for line in plain_text(table).splitlines()]
+    lines = [line.rstrip() for table in tables for line in plain_text(table).splitlines()]
     lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
     return "\n".join(lines) + "\n"
+
+
+def _table(title: str, waypoints: list[dict[str, Any]], waits: set[int]) -> Table:
+    """The waypoints of one robot; a Stay at an instant of ``waits`` reads ``Stay (waits)``."""
+    table = Table(title=title, title_justify="left")
+    for header, justify in (
+        ("k", "right"),
+        ("primitive", "left"),
+        ("x", "right"),
+        ("y", "right"),
+        ("θ", "right"),
+        ("carrying", "right"),
+        ("objects", "left"),
+    ):
+        table.add_column(header, justify=justify)
+    for w, k in _rows(waypoints):
+        objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
+        table.add_row(
+            k,
+            _primitive(w) + (" (waits)" if w["k"] in waits else ""),
+            format_number(w["x"]),
+            format_number(w["y"]),
+            format_number(w["theta"]),
+            "" if w["carrying"] is None else str(w["carrying"]),
+            objects,
+        )
+    return table
