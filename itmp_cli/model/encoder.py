@@ -39,7 +39,9 @@ class Encoding:
         self.obstacle_rows = Obstacles(self.model, world, self.fleet, self.auxiliaries)
         self.obstacle_rows.add_moving()
         self.obstacle_rows.add_separation()
-        if formulation != "tight":
+        if formulation != "tight" or len(world.robots) > 1:
+            # With several robots, every obstacle at once: a relaxation that lets robots through walls
+            # makes CP-SAT search the robots' orders at length (docs/encoding.md, "Several robots").
             self.obstacle_rows.add_all()
         self.motion: LinExpr = manhattan(self.model, self.fleet, self.auxiliaries)
         """The Manhattan length of the plan (all robots together)."""

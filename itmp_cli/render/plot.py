@@ -16,9 +16,10 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..io_util import write_atomic_with
-from ..plan import HANDLING, Primitive
+from ..plan import HANDLING
 from ..spec.format import format_number
 from ..world import Rect, World
+from .fleet import waits
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -162,13 +163,6 @@ def _draw(ax: Axes, plan: dict[str, Any], world: World) -> _Scene:
     return scene
 
 
-def _waits(waypoints: list[dict[str, Any]], others: list[list[dict[str, Any]]]) -> list[dict[str, Any]]:
-    """The waypoints at which a robot ends a Stay while another robot moves, before its own last action."""
-    last = max((w["k"] for w in waypoints if w["primitive"] != Primitive.STAY), default=0)
-    moving = {w["k"] for ws in others for w in ws if w["primitive"] == Primitive.GOTO}
-    return [w for w in waypoints if w["primitive"] == Primitive.STAY and w["k"] < last and w["k"] in moving]
-
-
 def _draw_fleet(ax: Axes, plan: dict[str, Any], world: World, scene: _Scene) -> None:
     """Each robot's path in its own colour, its footprint at the start, its waypoints numbered, and a ring
     where it waits for the others."""
@@ -197,11 +191,11 @@ def _draw_fleet(ax: Axes, plan: dict[str, Any], world: World, scene: _Scene) -> 
         for p, ks in _by_position(((w["x"], w["y"]), w["k"]) for w in waypoints).items():
             scene.markers.append(p)
             scene.labels.append(_Label(p, f"{name}: " + ",".join(map(str, ks)), dict(color=colour, fontsize=8.5)))
-        waits = _waits(waypoints, [ws for other, ws in fleet if other != name])
-        if waits:
+        waiting = waits(waypoints, [ws for other, ws in fleet if other != name])
+        if waiting:
             ax.plot(
-                [w["x"] for w in waits],
-                [w["y"] for w in waits],
+                [waypoints[k]["x"] for k in sorted(waiting)],
+                [waypoints[k]["y"] for k in sorted(waiting)],
                 linestyle="none",
                 marker="o",
                 markersize=13,

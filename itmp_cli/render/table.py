@@ -9,6 +9,7 @@ from rich.table import Table
 from ..plan import Primitive
 from ..spec.format import format_number, format_point
 from .console import plain_text
+from .fleet import waits
 
 
 def _primitive(w: dict[str, Any]) -> str:
@@ -78,21 +79,13 @@ def _rows(waypoints: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
     return rows
 
 
-def _waits(waypoints: list[dict[str, Any]], others: list[list[dict[str, Any]]]) -> set[int]:
-    """The instants at which a robot ends a Stay while another robot moves, before its own last action: where
-    it waits for the others (with several robots)."""
-    last = max((w["k"] for w in waypoints if w["primitive"] != Primitive.STAY), default=0)
-    moving = {w["k"] for ws in others for w in ws if w["primitive"] == Primitive.GOTO}
-    return {w["k"] for w in waypoints if w["primitive"] == Primitive.STAY and w["k"] < last and w["k"] in moving}
-
-
 def render_table(plan: dict[str, Any]) -> str:
     """One table of waypoints per robot (one table in a one-robot world), then the summary."""
     if "robots" not in plan:
         tables = [_table("Waypoints", plan["waypoints"], set())]
     else:
         fleet = [(r["id"], r["waypoints"]) for r in plan["robots"]]
-        tables = [_table(f"Waypoints of robot {name}", ws, _waits(ws, [o for n, o in fleet if n != name])) for name, ws in fleet]
+        tables = [_table(f"Waypoints of robot {name}", ws, waits(ws, [o for n, o in fleet if n != name])) for name, ws in fleet]
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", _status(plan)),
@@ -110,8 +103,8 @@ def render_table(plan: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _table(title: str, waypoints: list[dict[str, Any]], waits: set[int]) -> Table:
-    """The waypoints of one robot; a Stay at an instant of ``waits`` reads ``Stay (waits)``."""
+def _table(title: str, waypoints: list[dict[str, Any]], waiting: set[int]) -> Table:
+    """The waypoints of one robot; a step at an instant of ``waits`` reads ``Stay (waits)``."""
     table = Table(title=title, title_justify="left")
     for header, justify in (
         ("k", "right"),
@@ -127,7 +120,7 @@ def _table(title: str, waypoints: list[dict[str, Any]], waits: set[int]) -> Tabl
         objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
         table.add_row(
             k,
-            _primitive(w) + (" (waits)" if w["k"] in waits else ""),
+            _primitive(w) + (" (waits)" if w["k"] in waiting else ""),
             format_number(w["x"]),
             format_number(w["y"]),
             format_number(w["theta"]),
