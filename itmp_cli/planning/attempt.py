@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 from ..backends import Result, Status
 from ..model.core import LinExpr, ge, le
 from ..model.encoder import Encoding
+from ..model.readback import Traces
 from ..oracle.geometry import side_rule_holds
 from ..plan import HANDLING, Objective, Primitive, Waypoint
 from ..spec import ast
@@ -131,7 +132,7 @@ class HorizonSolver:
         first = self.prior.first
         if self.request.always_solve or self.kinds != (Objective.MANHATTAN,) or first is None:
             return None
-        if len(first) > encoding.K + 1:
+        if steps(first) > encoding.K:
             return None
         values = encoding.start_from(padded(first, encoding.K))
         if values is None:
@@ -164,8 +165,8 @@ class HorizonSolver:
             # Half the margin the search asks for: an answer on the cutoff within the solver's tolerance
             # is then a tie, and the smaller horizon keeps it.
             encoding.model.add(le(expr, beat - tolerance(beat) / 2 if len(self.kinds) == 1 else beat + tolerance(beat)))
-        if first is not None and len(first) <= horizon + 1:
-            if encoding.formulation == "tight":
+        if first is not None and steps(first) <= horizon:
+            if encoding.formulation == "tight" and not isinstance(first, dict):
                 for name in _obstacles_between_tasks(first, encoding.obstacles):
                     encoding.add_obstacle(name)
             if beat is None:  # the first plan does not meet a cutoff below it
@@ -193,8 +194,15 @@ def _obstacles_between_tasks(plan: list[Waypoint], obstacles: dict[str, Rect]) -
     return sorted(name for name, r in obstacles.items() for a, b in zip(poses, poses[1:]) if not side_rule_holds(a, b, r))
 
 
-def padded(waypoints: list[Waypoint], horizon: int) -> list[Waypoint]:
-    """The plan extended to ``horizon`` steps by staying put at the end."""
+def steps(plan: Traces) -> int:
+    """The horizon of a plan: of one robot's waypoints, or of every robot's (they share their instants)."""
+    return len(next(iter(plan.values())) if isinstance(plan, dict) else plan) - 1
+
+
+def padded(waypoints: Traces, horizon: int) -> Traces:
+    """The plan extended to ``horizon`` steps by staying put at the end (every robot's, with several)."""
+    if isinstance(waypoints, dict):
+        return {name: padded(ws, horizon) for name, ws in waypoints.items()}
     last = waypoints[-1]
     stays = [replace(last, k=k, primitive=Primitive.STAY, object=None, target=None) for k in range(len(waypoints), horizon + 1)]
     return waypoints + stays

@@ -16,7 +16,7 @@ from ..model.core import Model
 from ..plan import Objective, Plan
 from ..spec import ast
 from ..world import World
-from .attempt import Attempt, HorizonSolver
+from .attempt import Attempt, HorizonSolver, steps
 from .lazy import Solving, interrupted_at
 from .prior import Prior, compute_prior
 from .request import DEFAULT_MAX_HORIZON, Request
@@ -83,7 +83,7 @@ class Planner:
     @property
     def max_horizon(self) -> int:
         first = self.prior.first
-        return self.request.max_horizon or max(DEFAULT_MAX_HORIZON, len(first or ()) - 1)
+        return self.request.max_horizon or max(DEFAULT_MAX_HORIZON, 0 if first is None else steps(first))
 
     def attempt(self, horizon: int, beat: float | None = None) -> Attempt:
         """One horizon alone (attempt.HorizonSolver.attempt)."""

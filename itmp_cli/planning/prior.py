@@ -11,10 +11,11 @@ from dataclasses import dataclass, replace
 
 from ..check.diagnose import certain_failures, infeasibility_reasons
 from ..errors import NoPlanError
+from ..model.readback import Traces
 from ..oracle.bounds import chain_stages, reach_bound, stages_cost
 from ..oracle.firstplan import geometric_plan
 from ..oracle.tours import best_tour, ordered_chain, unordered_visits
-from ..plan import Objective, Waypoint
+from ..plan import Objective
 from ..spec import ast
 from ..spec.format import format_formula
 from ..world import World
@@ -22,8 +23,9 @@ from ..world import World
 
 @dataclass(frozen=True)
 class Prior:
-    first: list[Waypoint] | None = None
-    """A plan of the whole mission along exact shortest legs, checked; None when there is none."""
+    first: Traces | None = None
+    """A plan of the whole mission along exact shortest legs, checked (with several robots, each one's
+    waypoints by id); None when there is none."""
     bound: float | None = None
     """A lower bound on the Manhattan length of every plan of any horizon (Manhattan objectives only)."""
     build_ms: float = 0.0
@@ -43,8 +45,13 @@ def compute_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ..
     first plan of the one that gives it.
     """
     started = time.perf_counter()
-    if len(world.robots) > 1:  # the exact geometry plans for one robot (docs/semantics.md, "Several robots")
-        return Prior(build_ms=(time.perf_counter() - started) * 1000)
+    if len(world.robots) > 1:  # go-to missions only, as an assignment (oracle/fleet.py); nothing else yet
+        from ..oracle.fleet import allocation
+
+        found = allocation(mission, world) if formulation != "slides" and kinds != (Objective.FEASIBLE,) else None
+        bound = found.bound if found is not None and kinds[0] == Objective.MANHATTAN else None
+        first = found.first if found is not None else None
+        return Prior(first, bound, (time.perf_counter() - started) * 1000)
     if certain_failures(mission, world):
         raise no_plan(mission, world, "no plan can satisfy the mission in this world, at any horizon")
     geometry = formulation != "slides"  # the slides had no exact geometry

@@ -9,7 +9,7 @@ from ..errors import SolverError
 from ..plan import Objective
 from ..spec.format import format_number
 from ..spec.reach import patience, temporal_reach
-from .attempt import Attempt, HorizonSolver, tolerance
+from .attempt import Attempt, HorizonSolver, steps, tolerance
 from .prior import no_plan
 
 
@@ -48,10 +48,10 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     best: Attempt | None = None
     cut_short = None
     lowest = 1
-    if first is not None and len(first) - 1 <= last:
+    if first is not None and steps(first) <= last:
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
-        lowest = len(first) - 1
+        lowest = steps(first)
     ran_out = proven_at_reach = False
     for horizon in range(lowest, last + 1):
         if best is not None and horizons.solving.out_of_time():
@@ -141,9 +141,9 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         if capped:
             scope = f"any horizon (the mission looks no further than instant {horizon})"
         first, more = horizons.prior.first, ()
-        if first is not None and len(first) - 1 > horizon:
+        if first is not None and steps(first) > horizon:
             option = "--horizon" if fixed else "--max-horizon"
-            more = (f"{option} {horizon} is below the {len(first) - 1} steps of a plan the geometry found: allow more steps",)
+            more = (f"{option} {horizon} is below the {steps(first)} steps of a plan the geometry found: allow more steps",)
         raise no_plan(
             horizons.mission,
             horizons.world,
