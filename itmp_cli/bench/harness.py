@@ -89,6 +89,7 @@ PRESETS: dict[str, Preset] = {
             "maze": (3, 4, 5, 6),
             "clutter": (10, 20, 40, 80, 160),
             "pickdrop": (1, 2, 3, 4, 5),
+            "fleet": (21, 22, 23, 32, 33),
         },
         ("auto", "cpsat", "cbc", "highs", "z3", REFERENCE),
         120.0,

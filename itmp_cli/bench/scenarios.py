@@ -241,6 +241,56 @@ def _in_front_of(p: tuple[int, int], heading: float) -> tuple[float, float]:
     return (p[0] - dx, p[1] - dy)
 
 
+# --------------------------------------------------------------------------- fleet
+
+FLEET_CLUTTER = 12
+"""Rectangles of the fleet family's room (drawn like clutter's, then kept clear of every pose)."""
+FLEET_STARTS = ((500, 500), (9500, 500), (9500, 9500), (500, 9500), (5000, 500), (9500, 5000), (5000, 9500), (500, 5000))
+"""Where the robots start: the corners, then the middles of the sides (at most eight robots)."""
+
+
+def fleet(size: int) -> Scenario:
+    """``R`` robots and ``M`` unqualified pick-and-drop tasks (``F (PickUp[j] & F DropOff[j, tj])``) in a
+    cluttered room; ``size`` is the two digits ``RM`` (``fleet 23``: two robots, three tasks)."""
+    robots, tasks = divmod(size, 10)
+    if not (1 <= robots <= len(FLEET_STARTS) and 1 <= tasks <= 9):
+        raise InputError(f"fleet needs size RM: R in 1..{len(FLEET_STARTS)} robots and M in 1..9 tasks, got {size}")
+    rng = random.Random(SEED + 7 * size)
+    workspace = _rect([0, ROOM], [0, ROOM])
+    starts = [list(p) for p in FLEET_STARTS[:robots]]
+    taken: list[tuple[int, int]] = [tuple(p) for p in starts]
+    obstacles: list[dict[str, Any]] = []
+    while len(obstacles) < FLEET_CLUTTER:
+        box = _clutter_rectangle(rng, FLEET_CLUTTER, f"box{len(obstacles) + 1}")
+        room = _rect(box["x"], box["y"]).inflated(CLEARANCE + ROBOT_SIZE)
+        if not any(room.contains(p) for p in taken):
+            obstacles.append(box)
+    inflated = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in obstacles]
+
+    def draw() -> list[int]:
+        while True:
+            p = (rng.randrange(10, 91) * 100, rng.randrange(10, 91) * 100)
+            clear = all(abs(p[0] - q[0]) + abs(p[1] - q[1]) >= 2 * SPREAD for q in taken)
+            fronts = [_in_front_of(p, h) for h in (0, 90, 180, 270)]
+            reachable = all(
+                free(f, workspace, inflated) and manhattan_shortest_path(tuple(starts[0]), f, workspace, inflated) is not None
+                for f in fronts
+            )
+            if clear and reachable:
+                taken.append(p)
+                return list(p)
+
+    positions = [draw() for _ in range(tasks)]
+    targets = [draw() for _ in range(tasks)]
+    world = _room_world(ROOM, ROOM, start=starts[0], obstacles=obstacles)
+    del world["robot"]
+    world["robots"] = [{"id": f"r{i}", "start": p, "heading": 0, "size": ROBOT_SIZE} for i, p in enumerate(starts, start=1)]
+    world["objects"] = [{"id": j, "position": p} for j, p in enumerate(positions, start=1)]
+    world["locations"] = {f"t{j}": t for j, t in enumerate(targets, start=1)}
+    mission = " & ".join(f"F (PickUp[{j}] & F DropOff[{j}, t{j}])" for j in range(1, tasks + 1)) + "\n"
+    return Scenario("fleet", size, f"fleet-{robots}-{tasks}", mission, world)
+
+
 # --------------------------------------------------------------------------- shared
 
 
@@ -250,6 +300,7 @@ FAMILIES: dict[str, Callable[[int], Scenario]] = {
     "maze": maze,
     "clutter": clutter,
     "pickdrop": pickdrop,
+    "fleet": fleet,
 }
 
 

@@ -16,7 +16,14 @@ from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import ast, load_formula, parse_formula
 from itmp_cli.world import World, load_world
 
-SIZES = {"seed": [1], "passages": [1, 4, 13], "maze": [2, 3, 6], "clutter": [0, 10, 160], "pickdrop": [1, 3, 5]}
+SIZES = {
+    "seed": [1],
+    "passages": [1, 4, 13],
+    "maze": [2, 3, 6],
+    "clutter": [0, 10, 160],
+    "pickdrop": [1, 3, 5],
+    "fleet": [11, 22, 36],
+}
 INSTANCES = [(family, size) for family, sizes in SIZES.items() for size in sizes]
 
 
