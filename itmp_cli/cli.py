@@ -384,7 +384,9 @@ def _emit(text: str, output: Path | None) -> None:
 @app.command()
 def bench(
     family: list[str] | None = typer.Option(
-        None, "--family", help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop."
+        None,
+        "--family",
+        help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop, fleet (size RM: R robots, M tasks).",
     ),
     sizes: str | None = typer.Option(None, help="Comma-separated sizes for every chosen family, e.g. 1,2,4."),
     solver: list[str] | None = typer.Option(None, "--solver", help="Solver to run (repeatable)."),
