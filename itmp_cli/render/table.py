@@ -9,6 +9,7 @@ from rich.table import Table
 from ..plan import Primitive
 from ..spec.format import format_number, format_point
 from .console import plain_text
+from .fleet import waits
 
 
 def _primitive(w: dict[str, Any]) -> str:
@@ -79,28 +80,12 @@ def _rows(waypoints: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
 
 
 def render_table(plan: dict[str, Any]) -> str:
-    table = Table(title="Waypoints", title_justify="left")
-    for header, justify in (
-        ("k", "right"),
-        ("primitive", "left"),
-        ("x", "right"),
-        ("y", "right"),
-        ("θ", "right"),
-        ("carrying", "right"),
-        ("objects", "left"),
-    ):
-        table.add_column(header, justify=justify)
-    for w, k in _rows(plan["waypoints"]):
-        objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
-        table.add_row(
-            k,
-            _primitive(w),
-            format_number(w["x"]),
-            format_number(w["y"]),
-            format_number(w["theta"]),
-            "" if w["carrying"] is None else str(w["carrying"]),
-            objects,
-        )
+    """One table of waypoints per robot (one table in a one-robot world), then the summary."""
+    if "robots" not in plan:
+        tables = [_table("Waypoints", plan["waypoints"], set())]
+    else:
+        fleet = [(r["id"], r["waypoints"]) for r in plan["robots"]]
+        tables = [_table(f"Waypoints of robot {name}", ws, waits(ws, [o for n, o in fleet if n != name])) for name, ws in fleet]
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", _status(plan)),
@@ -113,6 +98,33 @@ def render_table(plan: dict[str, Any]) -> str:
     if "build_ms" in plan["solver"]:
         summary.append(("time", f"build {plan['solver']['build_ms']:.1f} ms, solve {plan['solver']['solve_ms']:.1f} ms"))
     width = max(len(k) for k, _ in summary)
-    lines = [line.rstrip() for line in plain_text(table).splitlines()]
+    lines = [line.rstrip() for table in tables for line in plain_text(table).splitlines()]
     lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
     return "\n".join(lines) + "\n"
+
+
+def _table(title: str, waypoints: list[dict[str, Any]], waiting: set[int]) -> Table:
+    """The waypoints of one robot; a step at an instant of ``waits`` reads ``Stay (waits)``."""
+    table = Table(title=title, title_justify="left")
+    for header, justify in (
+        ("k", "right"),
+        ("primitive", "left"),
+        ("x", "right"),
+        ("y", "right"),
+        ("θ", "right"),
+        ("carrying", "right"),
+        ("objects", "left"),
+    ):
+        table.add_column(header, justify=justify)
+    for w, k in _rows(waypoints):
+        objects = " ".join(f"{j}:{format_point(p)}" for j, p in sorted(w["objects"].items(), key=lambda t: int(t[0])))
+        table.add_row(
+            k,
+            _primitive(w) + (" (waits)" if w["k"] in waiting else ""),
+            format_number(w["x"]),
+            format_number(w["y"]),
+            format_number(w["theta"]),
+            "" if w["carrying"] is None else str(w["carrying"]),
+            objects,
+        )
+    return table
