@@ -237,6 +237,8 @@ def plan(
             except OSError as e:
                 raise InputError(f"cannot write {export_model}: {e.strerror}") from None
         data = result.to_json(timing=not no_timing)
+        if format == "nav2" and units is None and not quiet:
+            say("warning: nav2 poses are in metres and --units was not given: the world's units are taken as metres")
         _emit(render(format, data, w, frame or "map", units or "m"), output)
         if plot is not None:
             render_plot(data, w, plot, title_extra=Path(mission.source).name)
