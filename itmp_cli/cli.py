@@ -96,7 +96,7 @@ def _load(
 ) -> tuple[ast.Mission, World | None]:
     """The mission and the world (with ``--margin`` applied), references checked, warnings said; ``foresee``
     also warns of what cannot hold in the world (``itmp plan`` says it as the reasons of its "no plan")."""
-    from .check.diagnose import check_references, warnings_for
+    from .check.diagnose import check_references, name_objects, warnings_for
     from .spec import load_formula
     from .world import load_world
 
@@ -106,6 +106,7 @@ def _load(
         world = load_world(world_path)
         if margin is not None:
             world = world.with_margin(margin)
+        mission = name_objects(mission, world)
         check_references(mission, world, mission.text)
     if not quiet:
         for warning in warnings_for(mission, world, foresee):

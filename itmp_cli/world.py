@@ -152,6 +152,8 @@ def apart(a: tuple[float, float], b: tuple[float, float], gap: float) -> bool:
 
 class WorldObject(_Strict):
     id: Annotated[int, Field(strict=True, ge=0)]
+    name: str | None = None
+    """Optional: what a mission may call the object instead of its id (``PickUp[box]``)."""
     position: Point2
     approach: tuple[Coordinate, ...] = DEFAULT_APPROACH
     size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)] | None = None
@@ -215,10 +217,17 @@ class World(_Strict):
                 raise FieldProblem(("robots", i, "id"), f"duplicate robot id '{r.name}'")
             ids[r.name] = i
         seen_ids: set[int] = set()
+        seen_names: set[str] = set()
         for i, o in enumerate(self.objects):
             if o.id in seen_ids:
                 raise FieldProblem(("objects", i, "id"), f"duplicate object id {o.id}")
             seen_ids.add(o.id)
+            if o.name is not None:
+                if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", o.name):
+                    raise FieldProblem(("objects", i, "name"), f"an object's name is a word (letters, digits, _), got '{o.name}'")
+                if o.name in seen_names:
+                    raise FieldProblem(("objects", i, "name"), f"duplicate object name '{o.name}'")
+                seen_names.add(o.name)
         first_with: dict[str, int] = {}
         for i, key in enumerate(self.obstacle_keys()):
             if key.startswith((KEEP_OUT, WALL)):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
+from dataclasses import replace
 
 from ..errors import SourceLocation, SpecError
 from ..oracle.geometry import manhattan_shortest_path
@@ -23,6 +24,51 @@ def _locate(text: str, path: str, word: str) -> SourceLocation:
         if match:
             return SourceLocation(path, number, match.start() + 1, line)
     return SourceLocation(path, 1, 1, lines[0])
+
+
+def name_objects(mission: ast.Mission, world: World) -> ast.Mission:
+    """The mission with every object name (``PickUp[box]``) replaced by the object's id, so that every
+    stage after this one knows objects by id; an unknown name is a SpecError with a did-you-mean."""
+    ids = {o.name: o.id for o in world.objects if o.name is not None}
+
+    def resolve(obj: int | str | None) -> int | None:
+        if obj is None or isinstance(obj, int):
+            return obj
+        if obj not in ids:
+            known = ", ".join(sorted(ids)) or "none has a name"
+            hint = _name_hint(obj, ids, (), "")
+            raise SpecError(
+                f"unknown object '{obj}'{hint} (the world's object names: {known})", _locate(mission.text, mission.source, obj)
+            )
+        return ids[obj]
+
+    def term(t: ast.LinTerm) -> ast.LinTerm:
+        coefs: dict[ast.Shifted, float] = {}
+        for s, c in t.coefs:
+            key = replace(s, var=replace(s.var, obj=resolve(s.var.obj)))
+            coefs[key] = coefs.get(key, 0.0) + c
+        return ast.LinTerm.of(coefs, t.const)
+
+    def node(f: ast.Formula) -> ast.Formula:
+        match f:
+            case ast.PickUp() | ast.DropOff() | ast.Carrying():
+                return replace(f, obj=resolve(f.obj))
+            case ast.Relation(lhs, _, rhs):
+                return replace(f, lhs=term(lhs), rhs=term(rhs))
+            case ast.Unary(arg):
+                return replace(f, arg=node(arg))
+            case ast.Binary(left, right):
+                return replace(f, left=node(left), right=node(right))
+        return f
+
+    if not any(isinstance(getattr(n, "obj", None), str) for n in mission.formula.walk()) and not any(
+        isinstance(s.var.obj, str)
+        for n in mission.formula.walk()
+        if isinstance(n, ast.Relation)
+        for s, _ in n.lhs.coefs + n.rhs.coefs
+    ):
+        return mission
+    return replace(mission, formula=node(mission.formula))
 
 
 def check_references(mission: ast.Mission, world: World, text: str) -> None:

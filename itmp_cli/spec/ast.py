@@ -6,20 +6,31 @@ encoder and the checker both read it. Meanings are in docs/semantics.md.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 # --------------------------------------------------------------------------- terms
 
 
-@dataclass(frozen=True, order=True)
+@functools.total_ordering
+@dataclass(frozen=True)
 class StateVar:
     """A scalar of the state at one instant: ``x``, ``y``, ``theta`` or ``obj[j].x``/``.y``."""
 
     name: str  # "x", "y", "theta", "obj.x", "obj.y"
-    obj: int | None = None
+    obj: int | str | None = None
+    """The object's id, or its name until the world resolves it."""
     robot: str = ""
     """The robot whose pose it reads (``x@r1``); "" unqualified (a string, so that variables sort)."""
+
+    def _key(self) -> tuple:
+        """Ids before names, so that a term of both kinds still has one canonical order."""
+        obj = (0, 0, "") if self.obj is None else (1, self.obj, "") if isinstance(self.obj, int) else (2, 0, self.obj)
+        return (self.name, obj, self.robot)
+
+    def __lt__(self, other: StateVar) -> bool:
+        return self._key() < other._key()
 
     def __str__(self) -> str:
         if self.obj is None:
@@ -153,13 +164,13 @@ class Task(Formula):
 
 @dataclass(frozen=True)
 class PickUp(Task):
-    obj: int
+    obj: int | str
     robot: str | None = None
 
 
 @dataclass(frozen=True)
 class DropOff(Task):
-    obj: int
+    obj: int | str
     target: Target | None = None
     robot: str | None = None
 
@@ -180,7 +191,7 @@ class GoHome(Task):
 
 @dataclass(frozen=True)
 class Carrying(Formula):
-    obj: int
+    obj: int | str
     robot: str | None = None
 
 

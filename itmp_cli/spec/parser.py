@@ -251,6 +251,10 @@ class _ToAst(Transformer_NonRecursive):
     def neg_int(self, token):
         return -self._integer(token)
 
+    def _object(self, token) -> int | str:
+        """An object's id, or its name (resolved against the world: check/diagnose.py, name_objects)."""
+        return self._integer(token) if getattr(token, "type", None) == "INT" else str(token)
+
     def _integer(self, token) -> int:
         """An integer literal (object id, step bound) of at most MAX_INT_DIGITS digits."""
         if len(token) > MAX_INT_DIGITS:
@@ -276,12 +280,12 @@ class _ToAst(Transformer_NonRecursive):
 
     # ---- atoms (a trailing _RobotRef is the robot the atom is about)
     def pickup(self, obj, robot=None):
-        return ast.PickUp(self._integer(obj), robot)
+        return ast.PickUp(self._object(obj), robot)
 
     def dropoff(self, obj, *rest):
         robot = rest[-1] if rest and isinstance(rest[-1], _RobotRef) else None
         target = rest[0] if rest and not isinstance(rest[0], _RobotRef) else None
-        return ast.DropOff(self._integer(obj), target, robot)
+        return ast.DropOff(self._object(obj), target, robot)
 
     def goto(self, target, robot=None):
         return ast.GoTo(target, robot)
@@ -290,7 +294,7 @@ class _ToAst(Transformer_NonRecursive):
         return ast.GoHome(robot)
 
     def carrying(self, obj, robot=None):
-        return ast.Carrying(self._integer(obj), robot)
+        return ast.Carrying(self._object(obj), robot)
 
     def at(self, target, robot=None):
         return ast.At(target, robot)
@@ -370,7 +374,7 @@ class _ToAst(Transformer_NonRecursive):
         return self._var("theta", robot=robot)
 
     def var_obj(self, obj, axis):
-        return self._var(f"obj.{axis}", self._integer(obj))
+        return self._var(f"obj.{axis}", self._object(obj))
 
     def shift_next(self, term):
         return term.shifted(+1)
