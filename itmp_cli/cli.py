@@ -368,5 +368,45 @@ def bench(
             benchmarks.plot(rows, plot_file)
 
 
+@app.command()
+def batch(
+    manifest: Path = typer.Argument(
+        ..., help="A .csv or .yaml manifest of missions, or a folder of spec/world pairs (docs/batch.md)."
+    ),
+    output: Path = typer.Option(..., "--output", "-o", help="Results folder (created if needed)."),
+    jobs: int | None = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes [default: the number of cores]."),
+    engine: str = typer.Option("local", help="local (worker processes on this machine) or dask (dask.distributed)."),
+    scheduler: str | None = typer.Option(
+        None,
+        help="With --engine dask: a running scheduler's address, e.g. tcp://host:8786 [default: a LocalCluster of -j workers].",
+    ),
+    force: bool = typer.Option(False, "--force", help="Plan every mission again, also those with a result."),
+    retry_failed: bool = typer.Option(False, "--retry-failed", help="Plan again the missions whose result is an error."),
+    objective: str | None = typer.Option(None, help="Objective of the missions whose row sets none [default: manhattan]."),
+    solver: str | None = typer.Option(None, help="Solver of the missions whose row sets none [default: auto]."),
+    time_limit: float | None = typer.Option(
+        None, callback=_seconds, help="Seconds per mission, for the rows that set none (at least 0.01)."
+    ),
+    progress: bool = typer.Option(False, "--progress", help="A progress bar on stderr even when stderr is no terminal."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress and no summary line on stderr."),
+) -> None:
+    """Plan many missions on worker processes or a Dask cluster: one result file each, resumable."""
+    from .batch.manifest import read_manifest
+    from .batch.runner import ENGINES, Options, run_batch
+
+    with _reported():
+        if engine not in ENGINES:
+            raise InputError(f"--engine {engine}: choose one of {', '.join(ENGINES)}")
+        if scheduler is not None and engine != "dask":
+            raise InputError("--scheduler needs --engine dask")
+        defaults = {"objective": objective, "solver": solver, "time_limit": time_limit}
+        tasks = read_manifest(manifest, {k: v for k, v in defaults.items() if v is not None})
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        show = not quiet and (progress or sys.stderr.isatty())
+        options = Options(engine, jobs or cores, scheduler, force, retry_failed, show)
+        report = run_batch(tasks, output, options, (lambda _msg: None) if quiet else say)
+        raise typer.Exit(report.exit_code)
+
+
 def main() -> None:
     app()

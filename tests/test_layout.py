@@ -62,6 +62,11 @@ RULES = [
     ),
     ("itmp_cli.render", ("itmp_cli.model", "itmp_cli.planning", "itmp_cli.backends"), "renderers read a plan's JSON form"),
     ("itmp_cli", ("itmp_cli.cli",), "nothing imports the command line"),
+    (
+        "itmp_cli.batch",
+        ("itmp_cli.model", "itmp_cli.backends", "itmp_cli.check", "itmp_cli.oracle", "itmp_cli.render", "itmp_cli.bench"),
+        "a batch plans through planning/ (run.py) like any caller of the library",
+    ),
 ]
 
 
@@ -79,6 +84,13 @@ def test_import_rule(scope: str, forbidden: tuple[str, ...], why: str) -> None:
         if any(_under(name, f) for f in forbidden)
     )
     assert not broken, f"{why}: " + "; ".join(broken)
+
+
+def test_only_the_command_line_imports_batch() -> None:
+    users = sorted(
+        m for m, names in MODULES.items() if not _under(m, "itmp_cli.batch") and any(_under(n, "itmp_cli.batch") for n in names)
+    )
+    assert users == ["itmp_cli.cli"]
 
 
 def test_the_rules_see_the_imports_they_are_about() -> None:

@@ -1,0 +1,130 @@
+"""The local engine: ``jobs`` worker processes on this machine, each fed one task at a time.
+
+A small pool of its own rather than ``concurrent.futures.ProcessPoolExecutor``: on Python 3.11 that
+pool can neither say which task a dead worker held (a death breaks the whole pool) nor end its
+workers at once on Ctrl-C. Here each worker has its own pipe, so a death costs exactly the task it
+held, which goes back to the queue (up to MAX_ATTEMPTS runs), and a replacement starts.
+
+Workers are started by ``spawn`` (no copy of the parent's threads or locks) with SIGINT ignored, so a
+Ctrl-C at the terminal reaches the parent only: it ends the workers itself, and a solver child of a
+worker (CBC) inherits the ignored SIGINT and is ended through the worker's SIGTERM handling instead.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from collections import Counter, deque
+from collections.abc import Callable
+from multiprocessing.connection import Connection, wait
+from multiprocessing.process import BaseProcess
+
+from ..errors import SolverError
+from .manifest import Task
+from .worker import Outcome, failure, plan_task, warm_up
+
+MAX_ATTEMPTS = 3
+"""Runs of one mission whose worker died, before it is recorded as failed (it may be what kills them)."""
+STOP_GRACE_S = 5.0
+
+
+def _serve(conn: Connection) -> None:
+    """A worker's life: import once, then plan what the pipe brings until it brings None or closes."""
+    warm_up()
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):  # the parent is gone
+            return
+        if task is None:
+            return
+        conn.send(plan_task(task))
+
+
+class _Worker:
+    def __init__(self, context: multiprocessing.context.BaseContext):
+        self.conn, child_end = context.Pipe()
+        self.process: BaseProcess = context.Process(target=_serve, args=(child_end,), daemon=True)
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited: the child starts ignoring it
+        try:
+            self.process.start()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+        child_end.close()
+        self.task: Task | None = None
+
+    def give(self, task: Task) -> None:
+        self.task = task
+        self.conn.send(task)
+
+    def stop(self, gently: bool) -> None:
+        """Ask an idle worker to leave; end a busy one (or one that does not leave) with SIGTERM, then SIGKILL."""
+        if gently and self.process.is_alive():
+            try:
+                self.conn.send(None)
+            except OSError:
+                pass
+            self.process.join(STOP_GRACE_S)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(STOP_GRACE_S)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+
+
+def run(tasks: list[Task], jobs: int, deliver: Callable[[Task, Outcome], None]) -> None:
+    """Plan every task on ``jobs`` processes, calling ``deliver`` in this thread as each one finishes.
+
+    On any exception (KeyboardInterrupt included) the workers are ended before it goes on: none is
+    left behind, and a mission in flight is simply not delivered (a resumed run plans it).
+    """
+    context = multiprocessing.get_context("spawn")
+    queue, attempts, idle_deaths = deque(tasks), Counter[str](), 0
+    workers = [_Worker(context) for _ in range(min(jobs, len(tasks)))]
+    finished = False
+    try:
+        while queue or any(w.task is not None for w in workers):
+            for worker in workers:
+                if worker.task is None and queue:
+                    worker.give(queue.popleft())
+            busy = {w.conn: w for w in workers if w.task is not None}
+            ready = wait([*busy, *(w.process.sentinel for w in workers)])
+            dead = {w for w in workers if w.process.sentinel in ready}
+            for conn in (c for c in ready if c in busy):
+                worker = busy[conn]
+                try:
+                    outcome = conn.recv()
+                except (EOFError, OSError):
+                    dead.add(worker)
+                    continue
+                task, worker.task = worker.task, None
+                deliver(task, outcome)
+            for worker in dead:
+                worker.process.join()
+                task, worker.task = worker.task, None
+                if task is not None:
+                    attempts[task.name] += 1
+                    if attempts[task.name] < MAX_ATTEMPTS:
+                        queue.appendleft(task)
+                    else:
+                        code = worker.process.exitcode
+                        deliver(
+                            task,
+                            failure(
+                                task,
+                                3,
+                                f"the worker process died {MAX_ATTEMPTS} times planning this mission (last exit status {code})",
+                            ),
+                        )
+                else:
+                    idle_deaths += 1  # dying with no task: at start-up, say; replacing it forever would hang
+                    if idle_deaths > 2 * len(workers):
+                        raise SolverError(f"the worker processes keep dying (exit status {worker.process.exitcode})")
+                worker.conn.close()
+                workers[workers.index(worker)] = _Worker(context)
+        finished = True
+    finally:
+        for worker in workers:
+            worker.stop(gently=finished)
