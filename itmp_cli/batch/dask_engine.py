@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import signal
 import uuid
 from collections.abc import Callable
 
@@ -35,16 +36,19 @@ def run(tasks: list[Task], jobs: int, scheduler: str | None, deliver: Callable[[
         raise InputError("--engine dask needs dask.distributed: pip install 'itmp[batch]' (or 'dask[distributed]')") from None
     with contextlib.ExitStack() as stack:
         if scheduler is None:
-            cluster = stack.enter_context(
-                LocalCluster(
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the workers inherit it: Ctrl-C is ours to handle
+            try:
+                cluster = LocalCluster(
                     n_workers=jobs,
                     threads_per_worker=1,
                     processes=True,
                     host="127.0.0.1",
                     dashboard_address=None,
-                    silence_logs=logging.ERROR,
+                    silence_logs=logging.CRITICAL,  # the batch reports what matters; a cancelled gather is no news
                 )
-            )
+            finally:
+                signal.signal(signal.SIGINT, previous)
+            stack.enter_context(cluster)
             client = stack.enter_context(Client(cluster))
         else:
             try:

@@ -13,7 +13,9 @@ from __future__ import annotations
 import contextlib
 import json
 import signal
+import sys
 import threading
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -177,14 +179,14 @@ def run_batch(tasks: list[Task], folder: Path, options: Options, say: Callable[[
             with (
                 _terminate_raises(),
                 results.summary.open("a", encoding="utf-8") as journal,
-                _progress(options, len(todo)) as advance,
+                _progress(options, len(todo), say) as advance,
             ):
 
                 def deliver(task: Task, outcome: Outcome) -> None:
                     results.write(task, outcome, journal)
                     report.planned += outcome.plan_text is not None
                     report.failed += outcome.plan_text is None
-                    advance(outcome.plan_text is None)
+                    advance(outcome)
 
                 if todo:
                     _engine_run(todo, options, deliver)
@@ -233,17 +235,30 @@ def _terminate_raises() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def _progress(options: Options, total: int) -> Iterator[Callable[[bool], None]]:
-    """A rich progress bar with the ETA on stderr (the command line asks for it when stderr is a terminal)."""
+def _progress(options: Options, total: int, say: Callable[[str], None]) -> Iterator[Callable[[Outcome], None]]:
+    """Progress on stderr when the command line asks for it: a rich bar with the ETA on a terminal; in
+    a log (``--progress`` with stderr redirected, where a bar would show only at the end), a line per
+    mission with the same count and ETA."""
     if not options.progress or total == 0:
-        yield lambda _failed: None
+        yield lambda _outcome: None
+        return
+    if not sys.stderr.isatty():
+        started, done = time.monotonic(), 0
+
+        def line(outcome: Outcome) -> None:
+            nonlocal done
+            done += 1
+            eta = (time.monotonic() - started) / done * (total - done)
+            say(f"itmp batch: [{done}/{total}] {outcome.name}: {outcome.status} ({outcome.seconds:.2f} s); ETA {eta:.0f} s")
+
+        yield line
         return
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     failed = 0
     columns = (
-        TextColumn("{task.description}"),
+        TextColumn("planning"),
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn("{task.fields[failed]} without a plan"),
@@ -251,12 +266,12 @@ def _progress(options: Options, total: int) -> Iterator[Callable[[bool], None]]:
         TextColumn("ETA"),
         TimeRemainingColumn(),
     )
-    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
+    with Progress(*columns, console=Console(stderr=True)) as bar:
         job = bar.add_task("planning", total=total, failed=0)
 
-        def advance(no_plan: bool) -> None:
+        def advance(outcome: Outcome) -> None:
             nonlocal failed
-            failed += no_plan
+            failed += outcome.plan_text is None
             bar.update(job, advance=1, failed=failed)
 
         yield advance
