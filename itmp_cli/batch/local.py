@@ -28,9 +28,16 @@ MAX_ATTEMPTS = 3
 STOP_GRACE_S = 5.0
 
 
+READY = "ready"
+"""A worker's first message, once its imports are done: only then is it given missions, so a worker
+that cannot start (a broken install, a main module spawn cannot re-import) is a clear error and not
+every mission's failure."""
+
+
 def _serve(conn: Connection) -> None:
     """A worker's life: import once, then plan what the pipe brings until it brings None or closes."""
     warm_up()
+    conn.send(READY)
     while True:
         try:
             task = conn.recv()
@@ -51,6 +58,7 @@ class _Worker:
         finally:
             signal.signal(signal.SIGINT, previous)
         child_end.close()
+        self.ready = False
         self.task: Task | None = None
 
     def give(self, task: Task) -> None:
@@ -81,47 +89,44 @@ def run(tasks: list[Task], jobs: int, deliver: Callable[[Task, Outcome], None]) 
     left behind, and a mission in flight is simply not delivered (a resumed run plans it).
     """
     context = multiprocessing.get_context("spawn")
-    queue, attempts, idle_deaths = deque(tasks), Counter[str](), 0
+    queue, attempts, failed_starts = deque(tasks), Counter[str](), 0
     workers = [_Worker(context) for _ in range(min(jobs, len(tasks)))]
     finished = False
     try:
         while queue or any(w.task is not None for w in workers):
             for worker in workers:
-                if worker.task is None and queue:
+                if worker.ready and worker.task is None and queue:
                     worker.give(queue.popleft())
-            busy = {w.conn: w for w in workers if w.task is not None}
-            ready = wait([*busy, *(w.process.sentinel for w in workers)])
+            listening = {w.conn: w for w in workers if w.task is not None or not w.ready}
+            ready = wait([*listening, *(w.process.sentinel for w in workers)])
             dead = {w for w in workers if w.process.sentinel in ready}
-            for conn in (c for c in ready if c in busy):
-                worker = busy[conn]
+            for conn in (c for c in ready if c in listening):
+                worker = listening[conn]
                 try:
-                    outcome = conn.recv()
+                    message = conn.recv()
                 except (EOFError, OSError):
                     dead.add(worker)
                     continue
+                if message == READY:
+                    worker.ready = True
+                    continue
                 task, worker.task = worker.task, None
-                deliver(task, outcome)
+                deliver(task, message)
             for worker in dead:
                 worker.process.join()
+                code = worker.process.exitcode
+                if not worker.ready:
+                    failed_starts += 1
+                    if failed_starts > len(workers):
+                        raise SolverError(f"the worker processes exit before they are ready (exit status {code})")
                 task, worker.task = worker.task, None
                 if task is not None:
                     attempts[task.name] += 1
                     if attempts[task.name] < MAX_ATTEMPTS:
                         queue.appendleft(task)
                     else:
-                        code = worker.process.exitcode
-                        deliver(
-                            task,
-                            failure(
-                                task,
-                                3,
-                                f"the worker process died {MAX_ATTEMPTS} times planning this mission (last exit status {code})",
-                            ),
-                        )
-                else:
-                    idle_deaths += 1  # dying with no task: at start-up, say; replacing it forever would hang
-                    if idle_deaths > 2 * len(workers):
-                        raise SolverError(f"the worker processes keep dying (exit status {worker.process.exitcode})")
+                        why = f"the worker process died {MAX_ATTEMPTS} times planning this mission (last exit status {code})"
+                        deliver(task, failure(task, 3, why))
                 worker.conn.close()
                 workers[workers.index(worker)] = _Worker(context)
         finished = True

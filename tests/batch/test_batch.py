@@ -197,6 +197,7 @@ def test_sigint_stops_cleanly_keeps_what_finished_and_leaves_no_process(local_ru
     try:
         _wait_for_lines(out, 2)
         children = psutil.Process(batch.pid).children(recursive=True)
+        workers = [c for c in children if "spawn_main" in " ".join(c.cmdline())]
         batch.send_signal(signal.SIGINT)  # to the batch alone, as kill -INT does
         _, stderr = batch.communicate(timeout=60)
     finally:
@@ -204,8 +205,12 @@ def test_sigint_stops_cleanly_keeps_what_finished_and_leaves_no_process(local_ru
             batch.kill()
     assert batch.returncode == 130, stderr
     assert "run again to resume" in stderr and "Traceback" not in stderr
-    time.sleep(0.5)
-    assert [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE] == []
+    alive = lambda: [c.pid for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    assert workers and not [w for w in workers if w.is_running() and w.status() != psutil.STATUS_ZOMBIE]
+    deadline = time.monotonic() + 5  # multiprocessing's resource tracker ends itself once the batch is gone
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert alive() == []
     kept = _results(out)
     assert 2 <= len(kept) < 20, "the interrupt came too late to test anything"
     reference = _results(local_run[1])
@@ -218,6 +223,16 @@ def test_sigint_stops_cleanly_keeps_what_finished_and_leaves_no_process(local_ru
     assert f"{len(kept)} of 20 missions finished before" in resumed.stderr
     assert all(_stamps(out)[k] == stamps[k] for k in stamps)
     assert _results(out) == reference
+
+
+def test_workers_that_cannot_start_are_one_clear_error_not_every_missions_failure(manifest, tmp_path) -> None:
+    # A main module read from stdin is one that spawn cannot import again in a worker.
+    script = f"import sys; sys.argv = ['itmp', 'batch', {str(manifest)!r}, '-o', {str(tmp_path / 'out')!r}, '-j', '2']\n"
+    script += "from itmp_cli.cli import main; main()\n"
+    done = subprocess.run([sys.executable, "-"], input=script, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 3
+    assert "error: the worker processes exit before they are ready" in done.stderr
+    assert _results(tmp_path / "out") == {}
 
 
 def test_bad_rows_are_named_by_line_and_nothing_runs(manifest, tmp_path) -> None:
