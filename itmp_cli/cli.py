@@ -387,7 +387,9 @@ def batch(
     time_limit: float | None = typer.Option(
         None, callback=_seconds, help="Seconds per mission, for the rows that set none (at least 0.01)."
     ),
-    progress: bool = typer.Option(False, "--progress", help="A progress bar on stderr even when stderr is no terminal."),
+    progress: bool = typer.Option(
+        False, "--progress", help="Progress on stderr even when stderr is no terminal (then a line per mission, not a bar)."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress and no summary line on stderr."),
 ) -> None:
     """Plan many missions on worker processes or a Dask cluster: one result file each, resumable."""

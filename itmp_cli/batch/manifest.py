@@ -54,8 +54,6 @@ class Task:
     world_path: str
     world_text: str
     request: Request
-    where: str
-    """The manifest's file and line (or the spec file, for a folder) that defined the mission."""
 
 
 @dataclass
@@ -272,7 +270,7 @@ class _Checker:
             raise fail(
                 f"'{name}' cannot be a mission name: letters, digits, '.', '_' and '-', not starting with '.' or '-'", "name"
             )
-        return Task(name, spec_path, spec_text, world_path, world_text, request, row.where)
+        return Task(name, spec_path, spec_text, world_path, world_text, request)
 
     def path(self, given: str) -> str:
         return os.path.normpath(given if os.path.isabs(given) else str(self.base / given))

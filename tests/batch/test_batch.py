@@ -131,6 +131,10 @@ def test_a_second_run_resumes_without_planning_again(local_run, manifest, tmp_pa
     assert [k for k in after if after[k] != before[k]] == ["plans/goto-4.json"]
     assert "1 planned now, 19 finished before" in third.stderr
     assert _results(out) == _results(local_run[1])
+    # --retry-failed: the mission without a plan alone is planned again.
+    run_itmp("batch", manifest, "-o", out, "-j", "2", "--retry-failed")
+    retried = _stamps(out)
+    assert [k for k in retried if retried[k] != after[k]] == ["errors/seed-h3.json"]
 
 
 def test_a_dask_local_cluster_gives_the_same_files_even_when_a_worker_is_killed(local_run, manifest, tmp_path) -> None:
