@@ -96,7 +96,7 @@ def _load(
 ) -> tuple[ast.Mission, World | None]:
     """The mission and the world (with ``--margin`` applied), references checked, warnings said; ``foresee``
     also warns of what cannot hold in the world (``itmp plan`` says it as the reasons of its "no plan")."""
-    from .check.diagnose import check_references, name_objects, warnings_for
+    from .check.diagnose import resolved, warnings_for
     from .spec import load_formula
     from .world import load_world
 
@@ -106,8 +106,7 @@ def _load(
         world = load_world(world_path)
         if margin is not None:
             world = world.with_margin(margin)
-        mission = name_objects(mission, world)
-        check_references(mission, world, mission.text)
+        mission = resolved(mission, world)
     if not quiet:
         for warning in warnings_for(mission, world, foresee):
             say(f"warning: {warning}")
@@ -454,6 +453,48 @@ def bench(
             _emit(benchmarks.report_text(rows, config, output), output)
         if plot_file is not None:
             benchmarks.plot(rows, plot_file)
+
+
+@app.command()
+def batch(
+    manifest: Path = typer.Argument(
+        ..., help="A .csv or .yaml manifest of missions, or a folder of spec/world pairs (docs/batch.md)."
+    ),
+    output: Path = typer.Option(..., "--output", "-o", help="Results folder (created if needed)."),
+    jobs: int | None = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes [default: the number of cores]."),
+    engine: str = typer.Option("local", help="local (worker processes on this machine) or dask (dask.distributed)."),
+    scheduler: str | None = typer.Option(
+        None,
+        help="With --engine dask: a running scheduler's address, e.g. tcp://host:8786 [default: a LocalCluster of -j workers].",
+    ),
+    force: bool = typer.Option(False, "--force", help="Plan every mission again, also those with a result."),
+    retry_failed: bool = typer.Option(False, "--retry-failed", help="Plan again the missions whose result is an error."),
+    objective: str | None = typer.Option(None, help="Objective of the missions whose row sets none [default: manhattan]."),
+    solver: str | None = typer.Option(None, help="Solver of the missions whose row sets none [default: auto]."),
+    time_limit: float | None = typer.Option(
+        None, callback=_seconds, help="Seconds per mission, for the rows that set none (at least 0.01)."
+    ),
+    progress: bool = typer.Option(
+        False, "--progress", help="Progress on stderr even when stderr is no terminal (then a line per mission, not a bar)."
+    ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress and no summary line on stderr."),
+) -> None:
+    """Plan many missions on worker processes or a Dask cluster: one result file each, resumable."""
+    from .batch.manifest import read_manifest
+    from .batch.runner import ENGINES, Options, run_batch
+
+    with _reported():
+        if engine not in ENGINES:
+            raise InputError(f"--engine {engine}: choose one of {', '.join(ENGINES)}")
+        if scheduler is not None and engine != "dask":
+            raise InputError("--scheduler needs --engine dask")
+        defaults = {"objective": objective, "solver": solver, "time_limit": time_limit}
+        tasks = read_manifest(manifest, {k: v for k, v in defaults.items() if v is not None})
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        show = not quiet and (progress or sys.stderr.isatty())
+        options = Options(engine, jobs or cores, scheduler, force, retry_failed, show)
+        report = run_batch(tasks, output, options, (lambda _msg: None) if quiet else say)
+        raise typer.Exit(report.exit_code)
 
 
 def main() -> None:

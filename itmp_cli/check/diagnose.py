@@ -71,6 +71,14 @@ def name_objects(mission: ast.Mission, world: World) -> ast.Mission:
     return replace(mission, formula=node(mission.formula))
 
 
+def resolved(mission: ast.Mission, world: World) -> ast.Mission:
+    """The mission as every later stage takes it: objects by id (name_objects), and every name it uses
+    in the world (check_references raises otherwise)."""
+    mission = name_objects(mission, world)
+    check_references(mission, world, mission.text)
+    return mission
+
+
 def check_references(mission: ast.Mission, world: World, text: str) -> None:
     """Every object, location and region the mission names must exist in the world."""
     known_ids = {o.id for o in world.objects}
