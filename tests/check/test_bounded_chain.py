@@ -6,13 +6,13 @@ from __future__ import annotations
 import copy
 
 import pytest
+from conftest import SEED_SPEC, SEED_WORLD
 
 from itmp_cli.check.verify import truth_values
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import load_formula, parse_formula
 from itmp_cli.spec.ast import Mission
 from itmp_cli.world import load_world
-from tests.conftest import SEED_SPEC, SEED_WORLD
 
 WORLD = load_world(SEED_WORLD)
 

@@ -4,6 +4,7 @@ reason of exit 1 by ``itmp plan``, with no solve, and as a warning by ``itmp che
 from __future__ import annotations
 
 import pytest
+from conftest import run_itmp
 
 from itmp_cli.check.diagnose import certain_failures
 from itmp_cli.errors import NoPlanError, SpecError
@@ -11,7 +12,6 @@ from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import parse_formula
 from itmp_cli.spec.ast import Mission
 from itmp_cli.world import World
-from tests.conftest import run_itmp
 
 MAZE = {
     "workspace": {"x": [0, 100], "y": [0, 100]},

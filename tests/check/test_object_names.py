@@ -4,6 +4,7 @@ resolved against the world's ``name`` fields before anything else sees the missi
 from __future__ import annotations
 
 import pytest
+from conftest import run_itmp
 
 from itmp_cli.check.diagnose import name_objects
 from itmp_cli.errors import SpecError, WorldError
@@ -11,7 +12,6 @@ from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import format_formula, parse_formula
 from itmp_cli.spec.ast import Mission
 from itmp_cli.world import World, parse_world
-from tests.conftest import run_itmp
 
 WORLD = World.model_validate(
     {

@@ -10,13 +10,13 @@ import time
 from typing import Any
 
 import pytest
+from conftest import ROOT, run_itmp
 
 from itmp_cli.check.verify import verify_plan
 from itmp_cli.planning.planner import Planner
 from itmp_cli.planning.request import Request
 from itmp_cli.spec import ast, parse_formula
 from itmp_cli.world import load_world, parse_world
-from tests.conftest import ROOT, run_itmp
 
 FLEET_SPEC = ROOT / "specs" / "fleet" / "mission.ltl"
 FLEET_WORLD = ROOT / "specs" / "fleet" / "world.yaml"

@@ -6,10 +6,10 @@ import copy
 import json
 
 import pytest
+from conftest import ROOT, run_itmp
 
 from itmp_cli.errors import WorldError
 from itmp_cli.world import parse_world
-from tests.conftest import ROOT, run_itmp
 
 FLEET_SPEC = ROOT / "specs" / "fleet" / "mission.ltl"
 FLEET_WORLD = ROOT / "specs" / "fleet" / "world.yaml"

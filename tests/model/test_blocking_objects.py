@@ -102,8 +102,9 @@ def test_blocking_needs_a_size_and_a_clear_start(tmp_path) -> None:
 
 def test_the_seed_keeps_its_meaning() -> None:
     """Objects without a size or `blocks` are what they were: the seed plan is still 42500."""
+    from conftest import SEED_SPEC, SEED_WORLD
+
     from itmp_cli.spec import load_formula
-    from tests.conftest import SEED_SPEC, SEED_WORLD
 
     world = load_world(SEED_WORLD)
     result = Planner(load_formula(SEED_SPEC), world, Request()).plan()

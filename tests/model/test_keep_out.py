@@ -5,6 +5,7 @@ exactly, not by the side rule the encoder uses."""
 from __future__ import annotations
 
 import pytest
+from conftest import run_itmp
 
 from itmp_cli.check.verify import verify_plan
 from itmp_cli.errors import NoPlanError, SpecError, WorldError
@@ -12,7 +13,6 @@ from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import parse_formula
 from itmp_cli.spec.ast import Mission
 from itmp_cli.world import World
-from tests.conftest import run_itmp
 
 OPEN = {
     "workspace": {"x": [0, 10000], "y": [0, 10000]},
@@ -118,9 +118,10 @@ def test_check_suggests_through_for_g_not_in(tmp_path) -> None:
 
 def test_the_body_example_of_the_readme() -> None:
     """specs/body: walls, a margin, a blocking box and a keep-out region together (README)."""
+    from conftest import ROOT
+
     from itmp_cli.spec import load_formula
     from itmp_cli.world import load_world
-    from tests.conftest import ROOT
 
     world = load_world(ROOT / "specs" / "body" / "world.yaml")
     result = Planner(load_formula(ROOT / "specs" / "body" / "mission.ltl"), world, Request()).plan()
