@@ -138,6 +138,11 @@ def _read_waypoint(raw: Any, k: int, before: _State | None, world: World, robot:
         ):
             raise PlanFormatError(k, f"waypoint {k}: objects must map object ids (digits, no leading zero) to [x, y]")
         positions = {int(i): _pair(p, k, f"waypoint {k}: object {i}") for i, p in objects.items()}
+    elif len(world.robots) > 1 and world.objects:
+        # One robot's waypoints cannot tell where another robot left an object: say where they all are.
+        raise PlanFormatError(
+            k, f"waypoint {k}: with several robots and objects, each waypoint gives 'objects' (where every object is)"
+        )
     else:
         positions = {
             o.id: _front_of(x, y, theta, world, o.id, robot)

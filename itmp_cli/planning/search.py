@@ -151,7 +151,7 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         raise no_plan(
             horizons.mission,
             horizons.world,
-            f"no plan satisfies the mission within {scope}",
+            f"no plan satisfies the mission within {scope} (among plans whose steps keep the side rule: docs/semantics.md)",
             more,
         )
     raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan")

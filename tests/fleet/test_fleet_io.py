@@ -118,3 +118,24 @@ def test_the_plot_draws_every_robot(tmp_path) -> None:
     done = run_itmp("plan", FLEET_SPEC, FLEET_WORLD, "--plot", path, "--no-timing")
     assert done.returncode == 0, done.stderr
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_fleet_plain_trace_with_objects_must_say_where_they_are() -> None:
+    """With several robots, one robot's waypoints cannot tell where another left an object: a plain
+    trace without `objects` is a format problem, said plainly, not a made-up custody violation."""
+    from itmp_cli.check.verify import verify_plan
+    from itmp_cli.spec import parse_formula
+    from itmp_cli.world import parse_world
+
+    world = parse_world(
+        "workspace: {x: [0, 100], y: [0, 100]}\nrobots:\n  - {id: r1, start: [10, 10], size: 2}\n"
+        "  - {id: r2, start: [90, 10], size: 2}\nobjects: [{id: 1, position: [50, 50]}]\n"
+    )
+    trace = {
+        "robots": [
+            {"id": r, "waypoints": [{"k": 0, "primitive": "Start", "x": x, "y": 10.0, "theta": 0.0}]}
+            for r, x in (("r1", 10.0), ("r2", 90.0))
+        ]
+    }
+    messages = [v.message for v in verify_plan(parse_formula("true"), world, trace)]
+    assert any("each waypoint gives 'objects'" in m for m in messages), messages
