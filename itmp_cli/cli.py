@@ -149,7 +149,8 @@ def plan(
     world: Path = typer.Argument(..., help="World file (YAML)."),
     objective: str = typer.Option(
         "manhattan",
-        help="What to minimise: manhattan, euclidean, waypoints (fewest GoTo steps, then manhattan), feasible, "
+        help="What to minimise: manhattan, euclidean, waypoints (fewest GoTo steps, then manhattan), success (likeliest "
+        "to succeed, then manhattan), feasible, "
         "or a comma-separated sequence solved lexicographically, e.g. waypoints,euclidean.",
     ),
     gap: float = typer.Option(0.001, help="Relative gap at which the Euclidean refinement stops."),
@@ -198,6 +199,9 @@ def plan(
         help="A line per horizon on stderr (horizon, status, best value, bound, time) even when stderr is no terminal.",
     ),
     margin: float | None = _MARGIN,
+    min_success: float | None = typer.Option(
+        None, help="Chance constraint: the plan succeeds as planned (doors open, deadline met) with at least this probability."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
@@ -225,7 +229,15 @@ def plan(
         started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
         mission, w = _load(spec, world, quiet, margin=margin)
         request = Request(
-            objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
+            objective,
+            horizon,
+            max_horizon,
+            solver,
+            time_limit,
+            formulation=formulation,
+            gap=gap,
+            always_solve=always_solve,
+            min_success=min_success,
         )
         show = not quiet and (progress or sys.stderr.isatty())
         planner = Planner(mission, w, request, (lambda msg: say(f"itmp: {msg}")) if show else None, started=started)

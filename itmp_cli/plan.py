@@ -31,6 +31,8 @@ class Objective(enum.StrEnum):
     EUCLIDEAN = "euclidean"
     WAYPOINTS = "waypoints"
     MAKESPAN = "makespan"
+    SUCCESS = "success"
+    """The chance that the plan succeeds as planned (doors open, deadline met): maximised."""
     FEASIBLE = "feasible"
 
 
@@ -91,6 +93,8 @@ class Plan:
     """Euclidean objective: the relative gap reached and the number of rounds."""
     robots: dict[str, list[Waypoint]] | None = None
     """With several robots, each robot's waypoints by its id, in the world's order; None with one."""
+    success: dict[str, Any] | None = None
+    """The chance of success, its parts and the contingencies (worlds with doors or a deadline only)."""
 
     @property
     def horizon(self) -> int:
@@ -105,8 +109,10 @@ class Plan:
             "status": self.status,
             "objective": {
                 "kind": self.objective_kind,
-                "value": rounded(self.objective_value),
-                "values": {kind: rounded(v) for kind, v in self.values.items()},
+                "value": round(self.objective_value, 6)
+                if self.objective_kind.startswith(Objective.SUCCESS)
+                else rounded(self.objective_value),
+                "values": {kind: round(v, 6) if kind == Objective.SUCCESS else rounded(v) for kind, v in self.values.items()},
                 "bound": None if self.bound is None else rounded(self.bound),
                 **(
                     {}
@@ -124,6 +130,7 @@ class Plan:
                 else {"robots": [{"id": r, "waypoints": [w.to_json() for w in ws]} for r, ws in self.robots.items()]}
             ),
             "tasks": [{"task": t, "k": k} for k, t in self.tasks],
+            **({} if self.success is None else {"success": self.success}),
         }
 
 

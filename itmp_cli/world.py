@@ -120,6 +120,8 @@ class Robot(_Strict):
     size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
     margin: Annotated[float, Field(strict=True, ge=0, allow_inf_nan=False)] = 0.0
     """Room kept beyond the footprint from every obstacle and wall (not from the objects it handles)."""
+    speed: Speed | None = None
+    """The real speed's distribution, for deadlines (world units per second)."""
 
     @property
     def clearance(self) -> float:
@@ -179,6 +181,47 @@ class Obstacle(Rect):
     """Optional: an obstacle without one is called by its place in the file, ``obstacle 3`` (from 1)."""
 
 
+class Door(Rect):
+    """A rectangle that blocks like an obstacle when closed; open, independently of the others, with
+    probability ``p_open`` (docs/semantics.md, "Doors and the chance of success")."""
+
+    name: str
+    p_open: Annotated[float, Field(strict=True, gt=0, le=1, allow_inf_nan=False)]
+
+
+SPEED_DISTRIBUTIONS = ("uniform",)
+"""The speed distributions a world may give (the deadline's chance is exact for each)."""
+
+
+class Speed(_Strict):
+    """The robot's real speed, in world units per second: drawn once per mission from ``distribution``
+    over [min, max]; ``nominal`` is what the robot is told (reported, not used by the chance)."""
+
+    min: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
+    nominal: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
+    max: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
+    distribution: str = "uniform"
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Speed:
+        if self.distribution not in SPEED_DISTRIBUTIONS:
+            raise FieldProblem(
+                ("distribution",),
+                f"speed distribution '{self.distribution}' is not supported; only {', '.join(SPEED_DISTRIBUTIONS)}",
+            )
+        if not self.min < self.max:
+            raise FieldProblem(("max",), f"speed max {self.max:g} must be above min {self.min:g}")
+        if not self.min <= self.nominal <= self.max:
+            raise FieldProblem(
+                ("nominal",), f"nominal speed {self.nominal:g} must lie in [min, max] = [{self.min:g}, {self.max:g}]"
+            )
+        return self
+
+    def p_at_least(self, v: float) -> float:
+        """P(speed >= v), exact for the uniform distribution."""
+        return min(1.0, max(0.0, (self.max - v) / (self.max - self.min)))
+
+
 class World(_Strict):
     workspace: Workspace
     robot: Robot | None = None
@@ -188,6 +231,14 @@ class World(_Strict):
     obstacles: tuple[Obstacle, ...] = ()
     locations: dict[str, Point2] = {}
     regions: dict[str, Region] = {}
+    doors: tuple[Door, ...] = ()
+    deadline: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)] | None = None
+    """Seconds for the whole mission; needs ``robot.speed``."""
+
+    @property
+    def uncertain(self) -> bool:
+        """Whether the world has doors or a deadline: plans then have a chance of success below one."""
+        return bool(self.doors) or self.deadline is not None
 
     @property
     def robots(self) -> tuple[Robot, ...]:
@@ -230,6 +281,17 @@ class World(_Strict):
                 named = i if unnamed is None else next(n for n in pair if n != unnamed)
                 raise FieldProblem(("obstacles", named, "name"), f"duplicate obstacle name '{key}'{note}")
             first_with[key] = i
+        door_names: set[str] = set()
+        for i, d in enumerate(self.doors):
+            if d.name in door_names or d.name in first_with:
+                raise FieldProblem(("doors", i, "name"), f"duplicate name '{d.name}' (doors and obstacles share names)")
+            door_names.add(d.name)
+        if self.robot is None and (self.doors or self.deadline is not None or any(r.speed for r in self.fleet)):
+            raise FieldProblem(
+                ("doors",) if self.doors else (), "doors, speeds and deadlines are for one robot only (not yet for robots: [...])"
+            )
+        if self.deadline is not None and (self.robot is None or self.robot.speed is None):
+            raise FieldProblem(("deadline",), "a deadline needs the robot's speed: robot.speed: {min, nominal, max}")
         if HOME in self.locations:
             raise FieldProblem(("locations", HOME), f"'{HOME}' is reserved for the robot's home; set robot.home instead")
         for where, robot in self._robot_fields():
@@ -347,6 +409,21 @@ class World(_Strict):
         half = (self.object(obj_id).size or 0.0) / 2 + (robot or self.robots[0]).size / 2
         return Rect(x=Interval(lo=at[0] - half, hi=at[0] + half), y=Interval(lo=at[1] - half, hi=at[1] + half))
 
+    def inflated_doors(self, robot: Robot | None = None) -> list[tuple[Door, Rect]]:
+        """Each door with its rectangle inflated by the robot's clearance, as an obstacle would be."""
+        robot = robot or self.robots[0]
+        return [(d, d.inflated(robot.clearance)) for d in self.doors]
+
+    def with_doors_closed(self, closed: set[str], opened: set[str] = frozenset()) -> World:
+        """The same world with the doors of ``closed`` made obstacles and those of ``opened`` known open
+        (no longer uncertain, so dropped); validated again, as a closed door may cover the start."""
+        data = self.model_dump(exclude={"fleet"})
+        data["obstacles"] = list(data["obstacles"]) + [
+            {"name": d.name, "x": [d.x.lo, d.x.hi], "y": [d.y.lo, d.y.hi]} for d in self.doors if d.name in closed
+        ]
+        data["doors"] = [d for d in data["doors"] if d["name"] not in closed | opened]
+        return World.model_validate(data)
+
     def with_margin(self, margin: float) -> World:
         """The same world with the robot's margin set (``--margin``), validated again: a start that the
         larger clearance puts inside an obstacle is an error here too."""
@@ -447,7 +524,8 @@ def _check_depth(text: str) -> None:
 
 
 _KNOWN_KEYS = sorted(
-    {name for model in (World, Robot, WorldObject, Obstacle, Rect) for name in model.model_fields} - {"fleet"} | {"robots", "id"}
+    {name for model in (World, Robot, WorldObject, Obstacle, Rect, Door, Speed) for name in model.model_fields} - {"fleet"}
+    | {"robots", "id"}
 )
 
 
@@ -514,6 +592,8 @@ _SHAPES = {
     "FleetRobot": "a robot: {id: ..., start: [x, y], size: ...}",
     "WorldObject": "an object {id: ..., position: [x, y]}",
     "Obstacle": "an obstacle {x: [lo, hi], y: [lo, hi]}",
+    "Door": "a door {name: ..., x: [lo, hi], y: [lo, hi], p_open: ...}",
+    "Speed": "a speed {min: ..., nominal: ..., max: ..., distribution: uniform}",
     "World": "a mapping with workspace, robot, objects, obstacles, ...",
 }
 """What a mapping of each model looks like, for "expected ..." messages."""
@@ -521,6 +601,7 @@ _LISTS = {
     "objects": "a list of objects, each {id: ..., position: [x, y]}",
     "robots": "a list of robots, each {id: ..., start: [x, y], size: ...}",
     "obstacles": "a list of obstacles, each {x: [lo, hi], y: [lo, hi]}",
+    "doors": "a list of doors, each {name: ..., x: [lo, hi], y: [lo, hi], p_open: ...}",
     "approach": "a list of headings in degrees, such as [0, 90]",
 }
 """Fields that are lists of something other than numbers of a point."""

@@ -12,12 +12,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from .chance import as_planned
 from ..plan import HANDLING, Objective, Primitive
 from ..spec import ast
 from ..spec.format import format_formula, format_number, format_point
 from ..world import HOME, Robot, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
+CHANCE_TOLERANCE = 2e-6
+"""How far a reported probability (printed to 6 decimals) may be from the one the waypoints give."""
 PRIMITIVES = tuple(Primitive)
 OBJECTIVE_KINDS = tuple(Objective)
 WAYPOINT_KEYS = ("k", "primitive", "theta", "x", "y")
@@ -545,10 +548,14 @@ def _check_objects(states: tuple[_State, ...], world: World, robot: Robot) -> li
     return found
 
 
-def _criterion(trace: _Trace, kind: str) -> float:
+def _criterion(trace: _Trace, kind: str, world: World | None = None) -> float:
     """A criterion's value over all robots: lengths and GoTo steps summed, the makespan the last step in
-    which some robot does anything but Stay."""
+    which some robot does anything but Stay, the exact chance of success (one robot)."""
     steps = [pair for states in trace.robots.values() for pair in zip(states, states[1:])]
+    if kind == Objective.SUCCESS:
+        if world is None or len(trace.robots) > 1:
+            return 1.0
+        return as_planned(world, [s.position for s in next(iter(trace.robots.values()))])["probability"]
     if kind == Objective.MANHATTAN:
         return math.fsum(abs(b.x - a.x) + abs(b.y - a.y) for a, b in steps)
     if kind == Objective.EUCLIDEAN:
@@ -560,11 +567,12 @@ def _criterion(trace: _Trace, kind: str) -> float:
     return 0.0
 
 
-def _check_objective(trace: _Trace) -> list[Violation]:
+def _check_objective(trace: _Trace, world: World) -> list[Violation]:
     found = []
     for kind, reported in sorted(trace.objective_values.items()):
-        actual = _criterion(trace, kind)
-        if abs(reported - actual) > TOLERANCE * (trace.horizon + 1):
+        actual = _criterion(trace, kind, world)
+        slack = CHANCE_TOLERANCE if kind == Objective.SUCCESS else TOLERANCE * (trace.horizon + 1)
+        if abs(reported - actual) > slack:
             found.append(
                 Violation(
                     -1,
@@ -886,11 +894,42 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
             *_per_robot(trace, world, _check_objects),
             *_check_custody(trace, world),
             *_check_spec(formula, trace, world),
-            *_check_objective(trace),
+            *_check_objective(trace, world),
+            *_check_success(world, trace, plan.get("success")),
             *_check_claims(trace),
             *_check_task_list(formula, world, trace, plan.get("tasks")),
         ]
     )
+
+
+def _check_success(world: World, trace: _Trace, reported: Any) -> list[Violation]:
+    """A plan's ``success``, when present, must name the doors its waypoints cross and their chance."""
+    if reported is None or len(trace.robots) > 1:
+        return []
+    if not isinstance(reported, dict):
+        return [Violation(-1, "success", "success must be an object {probability, doors, deadline, ...}")]
+    actual = as_planned(world, [s.position for s in next(iter(trace.robots.values()))])
+    found = []
+    doors = [d.get("name") if isinstance(d, dict) else d for d in reported.get("doors") or []]
+    crossed = [d["name"] for d in actual["doors"]]
+    if doors != crossed:
+        found.append(
+            Violation(
+                -1, "success", f"the plan says it crosses doors {doors or 'none'} but its waypoints cross {crossed or 'none'}"
+            )
+        )
+    probability = reported.get("probability")
+    if isinstance(probability, bool) or not isinstance(probability, (int, float)):
+        found.append(Violation(-1, "success", f"success.probability must be a number, got {probability!r}"))
+    elif abs(probability - actual["probability"]) > CHANCE_TOLERANCE:
+        found.append(
+            Violation(
+                -1,
+                "success",
+                f"the plan reports the chance of success {probability:g} but its waypoints give {actual['probability']:g}",
+            )
+        )
+    return found
 
 
 def _check_task_list(formula: ast.Formula, world: World, trace: _Trace, reported: Any) -> list[Violation]:

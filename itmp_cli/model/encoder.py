@@ -7,11 +7,13 @@
 
 from __future__ import annotations
 
+from ..plan import Waypoint
 from ..spec import ast
 from ..world import World
 from .auxiliaries import Auxiliaries
-from .core import LinExpr, Model, Var
-from .dynamics import Fleet
+from .chance import Chance
+from .core import LinExpr, Model, Var, eq
+from .dynamics import Fleet, step_kind
 from .formula import FormulaEncoder
 from .objectives import EuclideanLengths, makespan, manhattan, moving_steps
 from .obstacles import Obstacles
@@ -27,7 +29,16 @@ SLIDES_BIG_M = 1e6
 class Encoding:
     """The model of one horizon, with handles to read a plan back from a solution."""
 
-    def __init__(self, formula: ast.Formula, world: World, horizon: int, objects: list[int], formulation: str = "tight"):
+    def __init__(
+        self,
+        formula: ast.Formula,
+        world: World,
+        horizon: int,
+        objects: list[int],
+        formulation: str = "tight",
+        chance: bool = False,
+    ):
+        """``chance``: model the chance of success (doors, deadline) for an objective or constraint on it."""
         if horizon < 1:
             raise ValueError("the horizon must be at least 1")
         if formulation not in FORMULATIONS:
@@ -45,6 +56,8 @@ class Encoding:
             self.obstacle_rows.add_all()
         self.motion: LinExpr = manhattan(self.model, self.fleet, self.auxiliaries)
         """The Manhattan length of the plan (all robots together)."""
+        self.chance: Chance | None = Chance(self.model, world, self.fleet, self.auxiliaries, self.motion) if chance else None
+        """The chance-of-success rows, when asked for; without them doors are free to cross."""
         self._makespan: LinExpr | None = None
         self.euclidean: EuclideanLengths | None = None
         self.start_plan: Traces | None = None
@@ -61,6 +74,24 @@ class Encoding:
 
     def collisions(self, values: dict[Var, float]) -> list[str]:
         return self.obstacle_rows.collisions(values)
+
+    def refine_chance(self, values: dict[Var, float]) -> bool:
+        """Tighten the deadline's linearisation at this solution; False when it is exact there already."""
+        return self.chance is not None and self.chance.refine(values)
+
+    def fix_prefix(self, waypoints: list[Waypoint]) -> None:
+        """Rows that make instants 0..n−1 of the plan the given waypoints (pose, heading, carried object) and
+        its steps 1..n−1 their primitives: a fallback plan continues the plan it replaces from there."""
+        st = self.fleet.robots[0]
+        m = self.model
+        for w in waypoints:
+            m.add(eq(st.x[w.k], w.x))
+            m.add(eq(st.y[w.k], w.y))
+            m.add(eq(st.h[w.k][st.headings.index(w.theta)], 1))
+            for j in st.objects:
+                m.add(eq(st.carry[j][w.k], 1 if w.carrying == j else 0))
+            if w.k > 0:
+                m.add(eq(st.step[w.k][step_kind(w.primitive, w.object)], 1))
 
     def moving_steps(self) -> LinExpr:
         return moving_steps(self.fleet)

@@ -44,6 +44,9 @@ def criterion(encoding: Encoding, kind: Objective) -> LinExpr:
     """The linear expression a (non-Euclidean) criterion minimises."""
     if kind == Objective.MANHATTAN:
         return encoding.motion
+    if kind == Objective.SUCCESS:
+        assert encoding.chance is not None, "the chance rows are built for a success objective"
+        return -encoding.chance.log_success
     return encoding.makespan() if kind == Objective.MAKESPAN else encoding.moving_steps()
 
 
@@ -60,6 +63,12 @@ class HorizonSolver:
     ):
         self.mission, self.world, self.request, self.kinds = mission, world, request, kinds
         self.prior, self.solving = prior, solving
+        self.chance = request.wants_chance()
+        """The model carries the chance of success (planning/planner.py leaves the first plan as a start only)."""
+        self.prefix: list[Waypoint] = []
+        """Waypoints every plan must begin with (a fallback continues its plan from the approach instant)."""
+        self.at_least = 0
+        """The search goes on at least up to this horizon (where a plan that crosses no door exists)."""
         self.build_ms = 0.0
         self.last: Attempt | None = None
         """The attempt solved last (the bench reports its model's size)."""
@@ -68,7 +77,13 @@ class HorizonSolver:
         started = time.perf_counter()
         # Blocking objects are modelled even where the mission does not name them: moving one out of the way is a plan.
         movable = self.mission.objects() | {o.id for o in self.world.objects if o.blocks}
-        encoding = Encoding(self.mission.formula, self.world, horizon, sorted(movable), self.request.formulation)
+        encoding = Encoding(
+            self.mission.formula, self.world, horizon, sorted(movable), self.request.formulation, chance=self.chance
+        )
+        if encoding.chance is not None and self.request.min_success is not None:
+            encoding.chance.at_least(self.request.min_success)
+        if self.prefix and horizon >= len(self.prefix):
+            encoding.fix_prefix(self.prefix)
         self.build_ms += (time.perf_counter() - started) * 1000
         return encoding
 

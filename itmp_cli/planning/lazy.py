@@ -123,7 +123,7 @@ class Solving:
                 start = encoding.model.start
                 result = Result(Status.FEASIBLE, dict(start), encoding.model.objective.value(start), result.solve_ms)
             hits = encoding.collisions(result.values) if result.status.has_plan else []
-            if not hits:
+            if not hits and not (result.status.has_plan and encoding.refine_chance(result.values)):
                 return replace(result, solve_ms=solve_ms)
             for name in hits:
                 encoding.add_obstacle(name)

@@ -8,12 +8,16 @@ back and has the independent checker judge it before anything is returned.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
+
+from pydantic import ValidationError
 
 from ..backends import Backend, Result, Status
 from ..check.verify import trace_tasks, verify_plan
-from ..errors import VerificationError
+from ..errors import InputError, NoPlanError, VerificationError
 from ..model.core import Model
-from ..plan import Objective, Plan
+from ..model.readback import Traces
+from ..plan import Objective, Plan, Waypoint
 from ..spec import ast
 from ..world import World
 from .attempt import Attempt, HorizonSolver, steps
@@ -34,9 +38,16 @@ class Planner:
         request: Request,
         progress: Callable[[str], None] | None = None,
         started: float | None = None,
+        prefix: list[Waypoint] | None = None,
     ):
-        """``started``: a ``time.monotonic()`` reading from which the time limit counts (default: now)."""
+        """``started``: a ``time.monotonic()`` reading from which the time limit counts (default: now);
+        ``prefix``: waypoints every plan begins with (a fallback's, which then gets no contingencies itself)."""
         self.kinds = request.objectives()
+        if world.uncertain and len(world.robots) > 1:
+            raise InputError("doors and deadlines are for one robot only")
+        if request.wants_chance() and self.kinds[0] == Objective.EUCLIDEAN:
+            raise InputError("--min-success and the success objective cannot be combined with euclidean yet")
+        self.prefix = prefix or []
         self.mission, self.world, self.request = mission, world, request
         self.progress = progress or (lambda _msg: None)
         self.started = started
@@ -56,8 +67,25 @@ class Planner:
             solving = Solving(self.request.solver, self.request.time_limit, self.progress, self.started)
             with interrupted_at(solving.deadline, "the time limit ran out in the exact geometry, before any horizon was solved"):
                 prior = compute_prior(self.mission, self.world, self.kinds, self.request.formulation)
+                safe = self._door_free_first() if self.request.wants_chance() else None
+            if self.request.wants_chance():
+                # The geometry ignores doors: its bound stays valid (doors only restrict), its first plan may cross
+                # one; a plan with every door closed is a start that crosses none.
+                prior = replace(prior, first=safe)
             self.horizons = HorizonSolver(self.mission, self.world, self.request, self.kinds, prior, solving)
+            self.horizons.prefix = self.prefix
+            self.horizons.at_least = 0 if safe is None else steps(safe)
         return self.horizons
+
+    def _door_free_first(self) -> Traces | None:
+        """The exact geometry's first plan of the world with every door closed, if it has one."""
+        if not self.world.doors or self.prefix:
+            return None
+        try:
+            closed = self.world.with_doors_closed({d.name for d in self.world.doors})
+            return compute_prior(self.mission, closed, self.kinds, self.request.formulation).first
+        except (NoPlanError, ValidationError):
+            return None
 
     # Read by the bench and the CLI.
     @property
@@ -112,8 +140,10 @@ class Planner:
             values=dict(zip(self.kinds, found.scores)),
             refinement=None if found.euclidean is None else {k: found.euclidean[k] for k in ("gap", "rounds")},
         )
-        if robots is None:  # tidying knows one robot; a fleet's plan is printed as the solver gave it
+        if robots is None and not self.prefix:  # tidying knows one robot; a fleet's plan is printed as the solver gave it
             plan.waypoints = tidy_plan(plan, self.mission.formula, self.world)
+        if self.world.uncertain:
+            self._report_chance(plan)
         plan.tasks = trace_tasks(self.mission.formula, self.world, plan.to_json(timing=False))
         violations = verify_plan(self.mission.formula, self.world, plan.to_json(timing=False))
         if violations:
@@ -122,7 +152,55 @@ class Planner:
                 [str(v) for v in violations],
             )
         plan.verified = True
+        if self.world.uncertain and not self.prefix:
+            self._report_contingencies(plan)
         return plan
+
+    def _report_chance(self, plan: Plan) -> None:
+        """The exact chance of success recomputed from the waypoints (not the model's linearisation), also as
+        the success criterion's value."""
+        from ..check import chance
+
+        plan.success = chance.as_planned(self.world, [(w.x, w.y) for w in plan.waypoints])
+        if Objective.SUCCESS in plan.values:
+            plan.values[Objective.SUCCESS] = plan.success["probability"]
+            plan.objective_value = plan.values[self.kinds[0]]
+
+    def _report_contingencies(self, plan: Plan) -> None:
+        """For each door the plan crosses, the fallback plan from its approach instant with the door closed."""
+        from ..check import chance
+
+        assert plan.success is not None
+        points = [(w.x, w.y) for w in plan.waypoints]
+        contingencies, continuations = [], {}
+        for c in chance.crossings(self.world, points):
+            approach = c.k - 1
+            passed = {o.door for o in chance.crossings(self.world, points) if (o.k, o.t) < (c.k, c.t)}
+            fallback = self._fallback(plan.waypoints[: approach + 1], {c.door}, passed)
+            continuations[c.door] = None if fallback is None else [(w.x, w.y) for w in fallback.waypoints[approach:]]
+            contingencies.append(
+                {
+                    "door": c.door,
+                    "from_k": approach,
+                    "plan": "none" if fallback is None else [w.to_json() for w in fallback.waypoints[approach:]],
+                    "probability": round(chance.fallback_chance(self.world, points, c, continuations[c.door]), 6),
+                }
+            )
+        plan.success["contingencies"] = contingencies
+        plan.success["with_fallbacks"] = round(chance.with_fallbacks(self.world, points, continuations), 6)
+
+    def _fallback(self, prefix: list[Waypoint], closed: set[str], opened: set[str]) -> Plan | None:
+        """The plan that continues ``prefix`` with the doors of ``closed`` obstacles and those of ``opened``
+        known open: the same objective, without the chance constraint (a fallback takes what chance is left)."""
+        try:
+            world = self.world.with_doors_closed(closed, opened)
+        except ValidationError:
+            return None  # a closed door over the approach point itself: nothing to fall back on
+        request = replace(self.request, min_success=None, horizon=None)
+        try:
+            return Planner(self.mission, world, request, prefix=prefix).plan()
+        except NoPlanError:
+            return None
 
     def export_model(self) -> Model:
         """The printed plan's model, completed for a solver where the geometry settled it (attempt.py)."""

@@ -12,8 +12,8 @@ DEFAULT_MAX_HORIZON = 30
 
 
 def parse_objectives(text: str) -> tuple[Objective, ...]:
-    """``waypoints,manhattan`` → (WAYPOINTS, MANHATTAN); ``waypoints`` (or ``makespan``) alone means fewest
-    (soonest done), then shortest."""
+    """``waypoints,manhattan`` → (WAYPOINTS, MANHATTAN); ``waypoints`` (or ``makespan``, ``success``) alone
+    means fewest (soonest done, likeliest to succeed), then shortest."""
     parts = tuple(part.strip() for part in text.split(",") if part.strip())
     if not parts or any(p not in tuple(Objective) for p in parts):
         raise InputError(f"unknown objective '{text}'; choose from {', '.join(Objective)}, or a comma-separated sequence")
@@ -24,7 +24,11 @@ def parse_objectives(text: str) -> tuple[Objective, ...]:
         raise InputError("'feasible' cannot be combined with other objectives")
     if Objective.EUCLIDEAN in kinds[:-1]:
         raise InputError("'euclidean' can only be the last objective of a sequence")
-    if kinds in ((Objective.WAYPOINTS,), (Objective.MAKESPAN,)):  # a count has many optima: the shortest of them
+    if kinds in (
+        (Objective.WAYPOINTS,),
+        (Objective.MAKESPAN,),
+        (Objective.SUCCESS,),
+    ):  # a count has many optima: the shortest of them
         return (kinds[0], Objective.MANHATTAN)
     return kinds
 
@@ -43,6 +47,12 @@ class Request:
     """Relative gap at which the Euclidean refinement stops."""
     always_solve: bool = False
     """Call the solver even when the exact-geometry plan already meets the lower bound."""
+    min_success: float | None = None
+    """The chance constraint: P(success) at least this, on any objective."""
+
+    def wants_chance(self) -> bool:
+        """Whether the model needs the chance-of-success rows (an objective or a constraint on it)."""
+        return self.min_success is not None or Objective.SUCCESS in parse_objectives(self.objective)
 
     def objectives(self) -> tuple[Objective, ...]:
         """The objective sequence, after checking every option; InputError names the bad one."""
@@ -53,6 +63,8 @@ class Request:
             raise InputError("--horizon must be at least 1")
         if self.formulation not in FORMULATIONS:
             raise InputError(f"unknown formulation '{self.formulation}'; choose one of: {', '.join(FORMULATIONS)}")
+        if self.min_success is not None and not 0 < self.min_success <= 1:
+            raise InputError(f"--min-success is a probability in (0, 1], got {self.min_success:g}")
         if self.max_horizon is not None and self.max_horizon < 1:
             raise InputError("--max-horizon must be at least 1")
         return kinds

@@ -48,8 +48,8 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     first = horizons.prior.first
     best: Attempt | None = None
     cut_short = None
-    lowest = 1
-    if first is not None and steps(first) <= last:
+    lowest = max(1, len(horizons.prefix))
+    if first is not None and steps(first) <= last and not horizons.chance:
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
         lowest = steps(first)
@@ -76,7 +76,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             # A gap to the geometric bound is a sign a detour plan is standing in for a shorter one that needs
             # more steps (a wall with a gap to thread): one horizon more before giving up.
             gap = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
-            if horizon - best.encoding.K >= wait + gap:
+            if horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
                 break
             continue
         best = current

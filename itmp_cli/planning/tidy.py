@@ -23,6 +23,7 @@ from collections.abc import Iterator
 from dataclasses import replace
 from typing import Any
 
+from ..check.chance import as_planned
 from ..check.verify import verify_plan
 from ..plan import Objective, Plan, Primitive, Waypoint
 from ..spec import ast
@@ -108,13 +109,20 @@ class _Tidier:
 
     def __init__(self, plan: Plan, formula: ast.Formula, world: World):
         self.plan, self.formula, self.world = plan, formula, world
-        before = criteria(plan.waypoints)
+        before = self.criteria(plan.waypoints)
         self.kept = {kind: before[kind] for kind in plan.values}
         """The criteria of the objective, at the values they must keep."""
 
+    def criteria(self, points: list[Waypoint]) -> dict[Objective, float]:
+        """The criteria of the trace, with the exact chance of success where the world makes it uncertain."""
+        found = criteria(points)
+        if self.world.uncertain:
+            found[Objective.SUCCESS] = as_planned(self.world, [(w.x, w.y) for w in points])["probability"]
+        return found
+
     def valid(self, points: list[Waypoint]) -> bool:
         """The checker accepts the plan with these waypoints, and the objective keeps its values."""
-        now = criteria(points)
+        now = self.criteria(points)
         if any(abs(now[kind] - value) > SAME_VALUE * max(1.0, abs(value)) for kind, value in self.kept.items()):
             return False
         data = replace(self.plan, waypoints=points).to_json(timing=False)
