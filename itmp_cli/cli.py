@@ -332,6 +332,49 @@ def verify(
         )
 
 
+@app.command()
+def simulate(
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
+    world: Path = typer.Argument(..., help="World file (with doors, a speed, a deadline)."),
+    plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan written by 'itmp plan --format json'."),
+    runs: int = typer.Option(100000, "-n", "--runs", min=1, help="How many sampled worlds to run the plan in."),
+    seed: int = typer.Option(0, min=0, help="Seed of the samples: the same seed, the same estimate."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
+) -> None:
+    """Run a plan with its fallbacks in sampled worlds (door states, speed) and print the empirical success rate
+    with a 95 % Wilson interval, beside the plan's analytic chance."""
+    from .check.chance import as_planned, with_fallbacks
+    from .check.simulate import simulate as run_simulation
+    from .check.verify import verify_plan
+
+    with _reported():
+        mission, w = _load(spec, world, quiet)
+        try:
+            data = json.loads(plan_file.read_text(encoding="utf-8"))
+        except OSError as e:
+            raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+        if not isinstance(data, dict) or not isinstance(data.get("waypoints"), list):
+            raise InputError(f"{plan_file}: a one-robot plan as written by 'itmp plan --format json' is needed")
+        violations = verify_plan(mission.formula, w, data)
+        if violations:
+            raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+        points = [(float(p["x"]), float(p["y"])) for p in data["waypoints"]]
+        continuations = {}
+        for c in (data.get("success") or {}).get("contingencies") or []:
+            fallback = c.get("plan")
+            continuations[c["door"]] = None if fallback == "none" else [(float(p["x"]), float(p["y"])) for p in fallback]
+        done, planned = run_simulation(w, points, continuations, runs, seed)
+        analytic = (with_fallbacks(w, points, continuations), as_planned(w, points)["probability"])
+        lines = [f"runs            {runs} (seed {seed})"]
+        for label, estimate, exact in (("with fallbacks", done, analytic[0]), ("as planned", planned, analytic[1])):
+            lo, hi = estimate.interval()
+            inside = "inside" if lo <= exact <= hi else "OUTSIDE"
+            lines.append(f"{label:<16}{estimate.rate:.4f}  95% CI [{lo:.4f}, {hi:.4f}]  analytic {exact:.4f} ({inside})")
+        typer.echo("\n".join(lines))
+
+
 @app.command("import-map")
 def import_map(
     map_file: Path = typer.Argument(..., metavar="MAP.yaml", help="A ROS map_server map: its YAML file (the image beside it)."),

@@ -12,11 +12,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .chance import as_planned
 from ..plan import HANDLING, Objective, Primitive
 from ..spec import ast
 from ..spec.format import format_formula, format_number, format_point
 from ..world import HOME, Robot, World, normalise_heading, pose_offset
+from .chance import as_planned
 
 TOLERANCE = 0.01
 CHANCE_TOLERANCE = 2e-6

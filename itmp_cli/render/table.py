@@ -94,6 +94,7 @@ def render_table(plan: dict[str, Any]) -> str:
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),
         ("tasks", ", ".join(f"{t['task']} @ {t['k']}" for t in plan["tasks"]) or "none"),
+        *_success(plan.get("success")),
     ]
     if "build_ms" in plan["solver"]:
         summary.append(("time", f"build {plan['solver']['build_ms']:.1f} ms, solve {plan['solver']['solve_ms']:.1f} ms"))
@@ -101,6 +102,29 @@ def render_table(plan: dict[str, Any]) -> str:
     lines = [line.rstrip() for table in tables for line in plain_text(table).splitlines()]
     lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
     return "\n".join(lines) + "\n"
+
+
+def _success(success: dict[str, Any] | None) -> list[tuple[str, str]]:
+    """The chance of success and its parts, then one line per contingency (worlds with doors or a deadline)."""
+    if success is None:
+        return []
+    parts = [f"{d['name']} open {d['p_open']:.0%}" for d in success["doors"]]
+    if success["deadline"] is not None:
+        dl = success["deadline"]
+        parts.append(
+            f"deadline {format_number(dl['seconds'])} s met {dl['probability']:.2%} (length {format_number(dl['length'])})"
+        )
+    text = f"{success['probability']:.2%} as planned" + (f" ({', '.join(parts)})" if parts else "")
+    if "with_fallbacks" in success:
+        text += f"; {success['with_fallbacks']:.2%} with the fallbacks"
+    rows = [("success", text)]
+    for c in success.get("contingencies", []):
+        if c["plan"] == "none":
+            rows.append(("if closed", f"{c['door']} (seen at k={c['from_k']}): no plan avoids it"))
+            continue
+        route = " -> ".join(format_point((w["x"], w["y"])) for i, w in enumerate(c["plan"]) if i == 0 or w["primitive"] == "GoTo")
+        rows.append(("if closed", f"{c['door']} (seen at k={c['from_k']}): {route}, then succeeds {c['probability']:.2%}"))
+    return rows
 
 
 def _table(title: str, waypoints: list[dict[str, Any]], waiting: set[int]) -> Table:
