@@ -149,7 +149,8 @@ def plan(
     world: Path = typer.Argument(..., help="World file (YAML)."),
     objective: str = typer.Option(
         "manhattan",
-        help="What to minimise: manhattan, euclidean, waypoints (fewest GoTo steps, then manhattan), feasible, "
+        help="What to minimise: manhattan, euclidean, waypoints (fewest GoTo steps, then manhattan), success (likeliest "
+        "to succeed, then manhattan), feasible, "
         "or a comma-separated sequence solved lexicographically, e.g. waypoints,euclidean.",
     ),
     gap: float = typer.Option(0.001, help="Relative gap at which the Euclidean refinement stops."),
@@ -198,6 +199,9 @@ def plan(
         help="A line per horizon on stderr (horizon, status, best value, bound, time) even when stderr is no terminal.",
     ),
     margin: float | None = _MARGIN,
+    min_success: float | None = typer.Option(
+        None, help="Chance constraint: the plan succeeds as planned (doors open, deadline met) with at least this probability."
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
     """Plan a mission: parse, encode, solve, check, print the waypoints."""
@@ -225,7 +229,15 @@ def plan(
         started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
         mission, w = _load(spec, world, quiet, margin=margin)
         request = Request(
-            objective, horizon, max_horizon, solver, time_limit, formulation=formulation, gap=gap, always_solve=always_solve
+            objective,
+            horizon,
+            max_horizon,
+            solver,
+            time_limit,
+            formulation=formulation,
+            gap=gap,
+            always_solve=always_solve,
+            min_success=min_success,
         )
         show = not quiet and (progress or sys.stderr.isatty())
         planner = Planner(mission, w, request, (lambda msg: say(f"itmp: {msg}")) if show else None, started=started)
@@ -320,6 +332,49 @@ def verify(
         typer.echo(
             f"{plan_file}: valid\n" + "".join(f"{name:<10} {value}\n" for name, value in [*rows, ("tasks", tasks)]), nl=False
         )
+
+
+@app.command()
+def simulate(
+    spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
+    world: Path = typer.Argument(..., help="World file (with doors, a speed, a deadline)."),
+    plan_file: Path = typer.Argument(..., metavar="PLAN.json", help="A plan written by 'itmp plan --format json'."),
+    runs: int = typer.Option(100000, "-n", "--runs", min=1, help="How many sampled worlds to run the plan in."),
+    seed: int = typer.Option(0, min=0, help="Seed of the samples: the same seed, the same estimate."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings on stderr."),
+) -> None:
+    """Run a plan with its fallbacks in sampled worlds (door states, speed) and print the empirical success rate
+    with a 95 % Wilson interval, beside the plan's analytic chance."""
+    from .check.chance import as_planned, with_fallbacks
+    from .check.simulate import simulate as run_simulation
+    from .check.verify import verify_plan
+
+    with _reported():
+        mission, w = _load(spec, world, quiet)
+        try:
+            data = json.loads(plan_file.read_text(encoding="utf-8"))
+        except OSError as e:
+            raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+        if not isinstance(data, dict) or not isinstance(data.get("waypoints"), list):
+            raise InputError(f"{plan_file}: a one-robot plan as written by 'itmp plan --format json' is needed")
+        violations = verify_plan(mission.formula, w, data)
+        if violations:
+            raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+        points = [(float(p["x"]), float(p["y"])) for p in data["waypoints"]]
+        continuations = {}
+        for c in (data.get("success") or {}).get("contingencies") or []:
+            fallback = c.get("plan")
+            continuations[c["door"]] = None if fallback == "none" else [(float(p["x"]), float(p["y"])) for p in fallback]
+        done, planned = run_simulation(w, points, continuations, runs, seed)
+        analytic = (with_fallbacks(w, points, continuations), as_planned(w, points)["probability"])
+        lines = [f"runs            {runs} (seed {seed})"]
+        for label, estimate, exact in (("with fallbacks", done, analytic[0]), ("as planned", planned, analytic[1])):
+            lo, hi = estimate.interval()
+            inside = "inside" if lo <= exact <= hi else "OUTSIDE"
+            lines.append(f"{label:<16}{estimate.rate:.4f}  95% CI [{lo:.4f}, {hi:.4f}]  analytic {exact:.4f} ({inside})")
+        typer.echo("\n".join(lines))
 
 
 @app.command("import-map")
