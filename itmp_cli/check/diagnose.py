@@ -336,8 +336,6 @@ def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
     """A place the mission must reach by a deadline, as a conjunct (``F[a,b] GoTo(p)``, ``φ U[a,b] in(r)``,
     ``at(p)``, ``home``), more steps away than the deadline; or a place it must reach at all
     (``F in(r)``), that no steps reach."""
-    from ..oracle.links import UNREACHABLE, fewest_steps_to  # numpy: only for missions with such a place
-
     reasons = []
     obstacles = [r for _, r in world.inflated_obstacles()]
     for part in _conjuncts(formula):
@@ -348,6 +346,8 @@ def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
                 continue
         if place is None:
             continue
+        from ..oracle.links import UNREACHABLE, fewest_steps_to  # numpy: only for missions with such a place
+
         deadline = None if bound is None else bound.hi
         most = SEARCHED_STEPS if deadline is None else max(deadline, SEARCHED_STEPS)
         needed = fewest_steps_to(world.robot.start, place, world.workspace, obstacles, most)
@@ -370,8 +370,6 @@ def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
 def _chain_windows_too_short(formula: ast.Formula, world: World, obstacles: list) -> list[str]:
     """``PickUp[j] U[a,b] DropOff[j, p]`` as a conjunct (or under F): the first pick-up finds j where the
     world puts it, and the drop at p needs the GoTo steps between the two poses plus the drop itself."""
-    from ..oracle.links import UNREACHABLE, fewest_steps_to
-
     reasons = []
     for part in _conjuncts(formula):
         chain = part.arg if isinstance(part, ast.Eventually) and part.bound is None else part
@@ -380,6 +378,8 @@ def _chain_windows_too_short(formula: ast.Formula, world: World, obstacles: list
         drop = chain.right.left if _is_task_chain(chain.right) else chain.right
         if not (isinstance(drop, ast.DropOff) and drop.obj == chain.left.obj and drop.target is not None):
             continue
+        from ..oracle.links import UNREACHABLE, fewest_steps_to  # numpy: only for such a window
+
         obj = chain.left.obj
         picks = [p for _, p in world.poses_in_front(obj, world.object(obj).position)]
         drops = [p for _, p in world.poses_in_front(obj, world.point(ast.place(drop.target)))]
