@@ -8,7 +8,19 @@ import sys
 
 from conftest import SEED_SPEC, SEED_WORLD
 
-HEAVY = ("pulp", "highspy", "z3", "ortools", "networkx", "matplotlib", "itmp_cli.planning", "itmp_cli.model")
+HEAVY = (
+    "pulp",
+    "highspy",
+    "z3",
+    "ortools",
+    "networkx",
+    "matplotlib",
+    "numpy",
+    "scipy",
+    "dask",
+    "itmp_cli.planning",
+    "itmp_cli.model",
+)
 
 
 def _loaded_after(*args: str) -> set[str]:
@@ -36,4 +48,4 @@ def test_version_and_check_load_no_solver_and_no_planner() -> None:
 def test_a_plan_the_geometry_settles_loads_no_solver_library() -> None:
     loaded = _loaded_after("plan", SEED_SPEC, SEED_WORLD)
     assert "itmp_cli.planning.planner" in loaded  # it did plan
-    assert _heavy(loaded) & {"pulp", "highspy", "z3", "ortools"} == set()
+    assert _heavy(loaded) & {"pulp", "highspy", "z3", "ortools", "numpy", "scipy", "dask"} == set()
