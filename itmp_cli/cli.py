@@ -257,6 +257,8 @@ def plan(
         limited = time_limit is not None and "euclidean" not in objective  # else a gap may be the reason
         if quiet:
             return
+        if data.get("success") is not None and data["success"]["probability"] == 0:
+            say("warning: this plan cannot succeed: its chance is 0: no speed of the robot meets the deadline on this route")
         if result.status == "feasible" and objective != "feasible" and limited:
             advice = (
                 "a longer --time-limit may prove it"

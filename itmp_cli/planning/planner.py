@@ -45,6 +45,10 @@ class Planner:
         self.kinds = request.objectives()
         if world.uncertain and len(world.robots) > 1:
             raise InputError("doors and deadlines are for one robot only")
+        if request.wants_chance() and not world.uncertain:
+            raise InputError(
+                "--objective success and --min-success need doors or a deadline in the world: without them every plan succeeds"
+            )
         if request.wants_chance() and self.kinds[0] == Objective.EUCLIDEAN:
             raise InputError("--min-success and the success objective cannot be combined with euclidean yet")
         self.prefix = prefix or []
@@ -72,6 +76,10 @@ class Planner:
                 # The geometry ignores doors: its bound stays valid (doors only restrict), its first plan may cross
                 # one; a plan with every door closed is a start that crosses none.
                 prior = replace(prior, first=safe)
+            if self.prefix:
+                # A fallback continues the plan it replaces: the geometry's first plan starts afresh, so it can be
+                # neither the answer nor a start (the bound, for every plan from the start, still holds).
+                prior = replace(prior, first=None)
             self.horizons = HorizonSolver(self.mission, self.world, self.request, self.kinds, prior, solving)
             self.horizons.prefix = self.prefix
             self.horizons.at_least = 0 if safe is None else steps(safe)
@@ -198,9 +206,14 @@ class Planner:
             return None  # a closed door over the approach point itself: nothing to fall back on
         request = replace(self.request, min_success=None, horizon=None)
         try:
-            return Planner(self.mission, world, request, prefix=prefix).plan()
+            fallback = Planner(self.mission, world, request, prefix=prefix).plan()
         except NoPlanError:
             return None
+        if [(w.x, w.y, w.theta) for w in fallback.waypoints[: len(prefix)]] != [(w.x, w.y, w.theta) for w in prefix]:
+            raise VerificationError(
+                "internal error: a fallback plan does not continue the plan it replaces (please report this)", []
+            )
+        return fallback
 
     def export_model(self) -> Model:
         """The printed plan's model, completed for a solver where the geometry settled it (attempt.py)."""

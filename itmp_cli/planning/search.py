@@ -29,7 +29,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
 
     Raised from the smallest feasible horizon while the optimum improves, and then for as many
     horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``), one more
-    while the plan is above the geometric bound; never
+    while no geometric bound proves the plan; never
     beyond the formula's temporal reach, where no horizon can do better. Reaching that instant with a
     proven answer makes the plan globally optimal.
     """
@@ -73,9 +73,9 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             if status is Status.FEASIBLE and horizons.solving.deadline is not None:  # a limit left this horizon unproven
                 cut_short = horizon
                 break
-            # A gap to the geometric bound is a sign a detour plan is standing in for a shorter one that needs
-            # more steps (a wall with a gap to thread): one horizon more before giving up.
-            gap = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
+            # A plan no bound proves may be a detour standing in for a better one that needs more steps (a wall
+            # with a gap to thread, a likelier door farther off): one horizon more before giving up.
+            gap = not horizons.meets_bound(best.result)  # no bound proves it (or none is known)
             if horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
                 break
             continue
@@ -148,10 +148,23 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
         if first is not None and steps(first) > horizon:
             option = "--horizon" if fixed else "--max-horizon"
             more = (f"{option} {horizon} is below the {steps(first)} steps of a plan the geometry found: allow more steps",)
+        more += _chance_hint(horizons)
         raise no_plan(
             horizons.mission,
             horizons.world,
             f"no plan satisfies the mission within {scope} (among plans whose steps keep the side rule: docs/semantics.md)",
             more,
         )
-    raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan")
+    hint = "".join(f"; {h}" for h in _chance_hint(horizons))
+    raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan{hint}")
+
+
+def _chance_hint(horizons: HorizonSolver) -> tuple[str, ...]:
+    """With --min-success, the constraint itself may be what no plan meets."""
+    wanted = horizons.request.min_success
+    if wanted is None:
+        return ()
+    return (
+        f"--min-success {format_number(wanted)} may be above every plan's chance of success: --objective success finds "
+        "the likeliest plan",
+    )

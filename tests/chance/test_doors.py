@@ -155,3 +155,62 @@ def test_cli_bad_min_success_is_an_input_error() -> None:
     result = run_itmp("plan", str(SPEC), str(WORLD), "--min-success", "1.5")
     assert result.returncode == 2
     assert "--min-success is a probability" in result.stderr
+
+
+TWO_DOORS = """\
+workspace: {x: [0, 10000], y: [0, 10000]}
+robot:
+  start: [1000, 2500]
+  size: 200
+  speed: {min: 1000, nominal: 2000, max: 3000, distribution: uniform}
+locations: {goal: [9000, 2500]}
+deadline: 10
+obstacles:
+  - {name: w1, x: [4900, 5100], y: [0, 2000]}
+  - {name: w2, x: [4900, 5100], y: [3000, 7000]}
+  - {name: w3, x: [4900, 5100], y: [8000, 10000]}
+doors:
+  - {name: A, x: [4900, 5100], y: [2000, 3000], p_open: 0.5}
+  - {name: B, x: [4900, 5100], y: [7000, 8000], p_open: 0.9}
+"""
+"""Two doors side by side in one wall (found by a new-user trial): A on the straight way, B round by the north."""
+
+
+def _two_doors(**request) -> dict:
+    from itmp_cli.spec import parse_formula
+    from itmp_cli.spec.ast import Mission
+
+    world = parse_world(TWO_DOORS)
+    return Planner(Mission(parse_formula("F GoTo(goal)")), world, Request(**request)).plan().to_json(timing=False)
+
+
+def test_the_likeliest_plan_is_found_past_a_plateau() -> None:
+    """Through A: 0.5 at horizons 1 and 2; through B: 0.9 × (3000 − 1720)/2000 = 0.576, which needs 3 steps."""
+    plan = _two_doors(objective="success")
+    assert plan["success"]["probability"] == pytest.approx(0.576)
+
+
+def test_a_fallback_continues_the_plan_it_replaces() -> None:
+    """B seen closed at k=1: back down and through A. The fallback starts where the plan is, never elsewhere,
+    and its chance is the exact one: 0.576 + 0.1 × 0.5 × (3000 − 1720)/2000 = 0.608 with it."""
+    plan = _two_doors(min_success=0.55)
+    (contingency,) = plan["success"]["contingencies"]
+    start = plan["waypoints"][contingency["from_k"]]
+    assert (contingency["plan"][0]["x"], contingency["plan"][0]["y"]) == (start["x"], start["y"])
+    assert plan["success"]["with_fallbacks"] == pytest.approx(0.608)
+    world = parse_world(TWO_DOORS).with_doors_closed({"B"}, set())
+    continued = plan["waypoints"][: contingency["from_k"]] + contingency["plan"]
+    from itmp_cli.spec import parse_formula
+
+    trace = {"horizon": len(continued) - 1, "objective": {"kind": "feasible", "value": 0.0}, "waypoints": continued}
+    assert verify_plan(parse_formula("F GoTo(goal)"), world, trace) == []  # the fallback is a plan with B closed
+
+
+def test_the_chance_needs_doors_or_a_deadline() -> None:
+    from itmp_cli.errors import InputError
+    from itmp_cli.spec import parse_formula
+    from itmp_cli.spec.ast import Mission
+
+    world = parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1}\n")
+    with pytest.raises(InputError, match="need doors or a deadline"):
+        Planner(Mission(parse_formula("F GoHome")), world, Request(objective="success"))
