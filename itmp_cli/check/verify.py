@@ -16,7 +16,7 @@ from ..plan import HANDLING, Objective, Primitive
 from ..spec import ast
 from ..spec.format import format_formula, format_number, format_point
 from ..world import HOME, Robot, World, normalise_heading, pose_offset
-from .chance import as_planned
+from .chance import as_planned, crossings, fallback_chance, with_fallbacks
 
 TOLERANCE = 0.01
 CHANCE_TOLERANCE = 2e-6
@@ -901,6 +901,7 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
             *_check_spec(formula, trace, world),
             *_check_objective(trace, world),
             *_check_success(world, trace, plan.get("success")),
+            *_check_contingencies(formula, world, trace, plan),
             *_check_claims(trace),
             *_check_task_list(formula, world, trace, plan.get("tasks")),
         ]
@@ -933,6 +934,74 @@ def _check_success(world: World, trace: _Trace, reported: Any) -> list[Violation
                 "success",
                 f"the plan reports the chance of success {probability:g} but its waypoints give {actual['probability']:g}",
             )
+        )
+    return found
+
+
+def _check_contingencies(formula: ast.Formula, world: World, trace: _Trace, plan: dict) -> list[Violation]:
+    """Each fallback of ``success.contingencies`` is judged like a plan: it continues the plan from the
+    approach to its door, and with that door closed (and the doors passed before it known open) it is a
+    valid plan of the mission; its chance, the chance with the fallbacks and the deadline's part are the
+    ones the waypoints give."""
+    reported = plan.get("success")
+    if not isinstance(reported, dict) or len(trace.robots) > 1:
+        return []
+    points = [s.position for s in trace.states]
+    crossed = {c.door: c for c in crossings(world, points)}
+    found: list[Violation] = []
+    continuations: dict[str, list[XY] | None] = {}
+    for entry in reported.get("contingencies") or []:
+        door = entry.get("door") if isinstance(entry, dict) else None
+        if door not in crossed or entry.get("from_k") != crossed[door].k - 1:
+            found.append(Violation(-1, "success", f"a contingency for door {door!r} that the plan does not cross at its from_k"))
+            continue
+        fallback, approach = entry.get("plan"), crossed[door].k - 1
+        if fallback == "none":
+            continuations[door] = None
+        else:
+            continued = list(plan["waypoints"][:approach]) + list(fallback if isinstance(fallback, list) else [])
+            passed = {c.door for c in crossed.values() if (c.k, c.t) < (crossed[door].k, crossed[door].t)}
+            try:
+                closed = world.with_doors_closed({door}, passed)
+                problems = verify_plan(
+                    formula,
+                    closed,
+                    {"horizon": len(continued) - 1, "objective": {"kind": "feasible", "value": 0.0}, "waypoints": continued},
+                )
+            except (ValueError, TypeError, KeyError) as e:
+                problems = [Violation(-1, "success", str(e))]
+            first = fallback[0] if isinstance(fallback, list) and fallback and isinstance(fallback[0], dict) else {}
+            at = (first.get("x"), first.get("y"))
+            starts_there = all(isinstance(v, (int, float)) for v in at) and _close(at, points[approach])
+            if problems or not starts_there:
+                detail = "; ".join(str(v) for v in problems[:3]) or "it does not start where the plan is at its from_k"
+                found.append(
+                    Violation(-1, "success", f"the fallback for a closed {door} is no plan with {door} closed: {detail}")
+                )
+                continue
+            continuations[door] = [(w["x"], w["y"]) for w in fallback]
+        chance = fallback_chance(world, points, crossed[door], continuations[door])
+        if not isinstance(entry.get("probability"), (int, float)) or abs(entry["probability"] - chance) > CHANCE_TOLERANCE:
+            found.append(
+                Violation(
+                    -1, "success", f"the fallback for a closed {door} succeeds {chance:g}, not {entry.get('probability')!r}"
+                )
+            )
+    if found or "with_fallbacks" not in reported:
+        return found
+    total = with_fallbacks(world, points, continuations)
+    if not isinstance(reported["with_fallbacks"], (int, float)) or abs(reported["with_fallbacks"] - total) > CHANCE_TOLERANCE:
+        found.append(
+            Violation(-1, "success", f"with its fallbacks the plan succeeds {total:g}, not {reported['with_fallbacks']!r}")
+        )
+    deadline, actual = reported.get("deadline"), as_planned(world, points)["deadline"]
+    if (
+        isinstance(deadline, dict)
+        and actual is not None
+        and abs(deadline.get("probability", -1) - actual["probability"]) > CHANCE_TOLERANCE
+    ):
+        found.append(
+            Violation(-1, "success", f"the deadline is met {actual['probability']:g}, not {deadline.get('probability')!r}")
         )
     return found
 

@@ -214,3 +214,27 @@ def test_the_chance_needs_doors_or_a_deadline() -> None:
     world = parse_world("workspace: {x: [0, 10], y: [0, 10]}\nrobot: {start: [1, 1], size: 1}\n")
     with pytest.raises(InputError, match="need doors or a deadline"):
         Planner(Mission(parse_formula("F GoHome")), world, Request(objective="success"))
+
+
+@pytest.mark.parametrize(
+    ("edit", "fragment"),
+    [
+        (lambda s: s.update(with_fallbacks=0.99), "with its fallbacks the plan succeeds 0.608, not 0.99"),
+        (lambda s: s["contingencies"][0].update(probability=1.0), "the fallback for a closed B succeeds 0.32, not 1.0"),
+        (lambda s: s["deadline"].update(probability=0.5), "the deadline is met 0.64, not 0.5"),
+        (
+            lambda s: s["contingencies"][0]["plan"][1].update(x=9000.0, y=7100.0),  # straight through the closed B
+            "the fallback for a closed B is no plan with B closed",
+        ),
+    ],
+)
+def test_the_checker_judges_the_fallbacks_too(edit, fragment: str) -> None:
+    """Found by a new-user trial: every number of `success` and every fallback plan is the checker's to judge."""
+    from itmp_cli.spec import parse_formula
+
+    plan = _two_doors(min_success=0.55)
+    world = parse_world(TWO_DOORS)
+    assert verify_plan(parse_formula("F GoTo(goal)"), world, plan) == []
+    edit(plan["success"])
+    messages = [v.message for v in verify_plan(parse_formula("F GoTo(goal)"), world, plan)]
+    assert any(fragment in m for m in messages), messages
