@@ -182,6 +182,8 @@ class Planner:
         points = [(w.x, w.y) for w in plan.waypoints]
         contingencies, continuations = [], {}
         for c in chance.crossings(self.world, points):
+            if chance.p_open(self.world, c.door) == 1:
+                continue  # never closed: nothing to fall back from
             approach = c.k - 1
             passed = {o.door for o in chance.crossings(self.world, points) if (o.k, o.t) < (c.k, c.t)}
             fallback = self._fallback(plan.waypoints[: approach + 1], {c.door}, passed)
