@@ -208,7 +208,7 @@ locations: {d1: [1000, 5000], d2: [9000, 5000], d3: [5000, 4000]}
 
 def test_three_robots_six_tasks_pick_and_drop_allocation_is_planned_and_checked() -> None:
     mission = " & ".join(f"F (PickUp[{j}] & F DropOff[{j}, d{j}])" for j in (1, 2, 3))
-    plan = plan_json(mission, CLUTTER, time_limit=60)
+    plan = plan_json(mission, CLUTTER, time_limit=15)  # a checked plan is the point here; docs/benchmarks.md times it
     assert plan["verified"] and plan["status"] in ("optimal", "feasible")
     world = parse_world(CLUTTER)
     assert verify_plan(parse_formula(mission), world, plan) == []
