@@ -29,7 +29,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
 
     Raised from the smallest feasible horizon while the optimum improves, and then for as many
     horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``), one more
-    while no geometric bound proves the plan; never
+    while the plan is above the geometric bound or the chance of success is asked for; never
     beyond the formula's temporal reach, where no horizon can do better. Reaching that instant with a
     proven answer makes the plan globally optimal.
     """
@@ -73,9 +73,11 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             if status is Status.FEASIBLE and horizons.solving.deadline is not None:  # a limit left this horizon unproven
                 cut_short = horizon
                 break
-            # A plan no bound proves may be a detour standing in for a better one that needs more steps (a wall
-            # with a gap to thread, a likelier door farther off): one horizon more before giving up.
-            gap = not horizons.meets_bound(best.result)  # no bound proves it (or none is known)
+            # A plan above the geometric bound may be a detour standing in for a shorter one that needs more
+            # steps (a wall with a gap to thread), and the likeliest door may be farther off: one horizon more
+            # before giving up. (Not where nothing is known: a larger horizon is dearer, and could be hopeless.)
+            above_bound = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
+            gap = above_bound or Objective.SUCCESS in horizons.kinds
             if horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
                 break
             continue
