@@ -21,7 +21,7 @@ class Outcome:
     ran_out: bool = False
     """The search reached the largest horizon allowed while its plans may still have improved."""
     global_: bool = False
-    """The formula's temporal reach was searched with a proven answer: no horizon holds a better plan."""
+    """Every horizon from 1 to the formula's temporal reach has a proven answer: no horizon holds a better plan."""
 
 
 def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outcome:
@@ -30,8 +30,10 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     Raised from the smallest feasible horizon while the optimum improves, and then for as many
     horizons as the formula's bounded operators can keep it flat (spec/reach.py, ``patience``), one more
     while the plan is above the geometric bound or the chance of success is asked for; never
-    beyond the formula's temporal reach, where no horizon can do better. Reaching that instant with a
-    proven answer makes the plan globally optimal.
+    beyond the formula's temporal reach, where no horizon can do better. A mission with a reach is
+    searched at every horizon up to it: a proven answer at each, from horizon 1, makes the plan
+    globally optimal (a larger horizon, cut at the reach, is a plan of the reach; a smaller one is
+    not assumed to be no better, since a Stay appended can change what the mission's windows see).
     """
     if fixed is not None:
         found = horizons.attempt(fixed)
@@ -53,7 +55,8 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
         # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
         lowest = steps(first)
-    ran_out = proven_at_reach = False
+    ran_out = False
+    answered: set[int] = set()  # horizons whose answer is proven: their optimum, nothing better, or no plan
     for horizon in range(lowest, last + 1):
         if best is not None and horizons.solving.out_of_time():
             cut_short = horizon  # no time left to ask this horizon for a better plan
@@ -61,7 +64,8 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
         status = current.result.status
         _report(horizons, current, best)
-        proven_at_reach = horizon == last and capped and status in (Status.OPTIMAL, Status.CUTOFF, Status.INFEASIBLE)
+        if status in (Status.OPTIMAL, Status.CUTOFF, Status.INFEASIBLE):
+            answered.add(horizon)
         if status is Status.INFEASIBLE:
             continue
         if not status.has_plan and status is not Status.CUTOFF:  # a limit was reached
@@ -78,7 +82,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
             # before giving up. (Not where nothing is known: a larger horizon is dearer, and could be hopeless.)
             above_bound = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
             gap = above_bound or Objective.SUCCESS in horizons.kinds
-            if horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
+            if not capped and horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
                 break
             continue
         best = current
@@ -93,25 +97,8 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         ran_out = best is not None and not capped
     if best is None:
         _raise_for(horizons, Result(Status.INFEASIBLE), last, fixed=False, capped=capped)
-    elif capped and not proven_at_reach and cut_short is None and horizons.kinds != (Objective.FEASIBLE,):
-        best, proven_at_reach, cut_short = _settle_at_reach(horizons, best, last)
-    return Outcome(best, cut_short, ran_out, global_=capped and proven_at_reach and cut_short is None)
-
-
-def _settle_at_reach(horizons: HorizonSolver, best: Attempt, reach: int) -> tuple[Attempt, bool, int | None]:
-    """Ask the formula's reach for a better plan: its answer covers every larger horizon too."""
-    if horizons.meets_bound(best.result):
-        return best, True, None
-    if horizons.solving.out_of_time():
-        return best, False, reach
-    current = horizons.attempt(reach, best.scores[0])
-    _report(horizons, current, best)
-    status = current.result.status
-    if status.has_plan and improves(current.scores, best.scores):
-        return current, status is Status.OPTIMAL, None
-    if status in (Status.CUTOFF, Status.INFEASIBLE, Status.OPTIMAL):
-        return best, True, None
-    return best, False, reach
+    covered = capped and cut_short is None and answered >= set(range(1, last + 1))
+    return Outcome(best, cut_short, ran_out, global_=covered)
 
 
 def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> None:
