@@ -296,6 +296,27 @@ def check(
         typer.echo(format_formula(mission.formula, parens=parens))
 
 
+def _valid_plan(plan_file: Path, mission: ast.Mission, world: World, one_robot: bool = False) -> dict:
+    """The plan file's JSON object (with ``one_robot``, one with a list of waypoints), judged by the
+    independent checker (VerificationError, exit 4, if invalid)."""
+    from .check.verify import verify_plan
+
+    try:
+        data = json.loads(plan_file.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
+    if one_robot and not isinstance(data.get("waypoints"), list):
+        raise InputError(f"{plan_file}: a one-robot plan as written by 'itmp plan --format json' is needed")
+    violations = verify_plan(mission.formula, world, data)
+    if violations:
+        raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+    return data
+
+
 @app.command()
 def verify(
     spec: Path = typer.Argument(..., help="Mission file, or - for standard input."),
@@ -310,22 +331,12 @@ def verify(
 ) -> None:
     """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid), and
     print what its waypoints give: horizon, objective values, task instants."""
-    from .check.verify import recomputed, verify_plan
+    from .check.verify import recomputed
     from .spec import format_number
 
     with _reported():
         mission, w = _load(spec, world, quiet, margin=margin)
-        try:
-            data = json.loads(plan_file.read_text(encoding="utf-8"))
-        except OSError as e:
-            raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
-        if not isinstance(data, dict):
-            raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
-        violations = verify_plan(mission.formula, w, data)
-        if violations:
-            raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+        data = _valid_plan(plan_file, mission, w)
         derived = recomputed(mission.formula, w, data)
         tasks = ", ".join(f"{t['task']} @ {t['k']}" for t in derived["tasks"]) or "none"
         rows = [("horizon", str(derived["horizon"]))]
@@ -349,21 +360,10 @@ def simulate(
     with a 95 % Wilson interval, beside the plan's analytic chance."""
     from .check.chance import as_planned, with_fallbacks
     from .check.simulate import simulate as run_simulation
-    from .check.verify import verify_plan
 
     with _reported():
         mission, w = _load(spec, world, quiet)
-        try:
-            data = json.loads(plan_file.read_text(encoding="utf-8"))
-        except OSError as e:
-            raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
-        if not isinstance(data, dict) or not isinstance(data.get("waypoints"), list):
-            raise InputError(f"{plan_file}: a one-robot plan as written by 'itmp plan --format json' is needed")
-        violations = verify_plan(mission.formula, w, data)
-        if violations:
-            raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+        data = _valid_plan(plan_file, mission, w, one_robot=True)
         points = [(float(p["x"]), float(p["y"])) for p in data["waypoints"]]
         continuations = {}
         for c in (data.get("success") or {}).get("contingencies") or []:

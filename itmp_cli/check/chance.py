@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..world import World
+from .segments import segment_entry
 
 TOLERANCE = 0.01
 """τ of the checker (check/verify.py): a step may graze an inflated door by τ without crossing it."""
@@ -25,22 +26,6 @@ class Crossing:
     t: float
 
 
-def _entry(a: XY, b: XY, lo: XY, hi: XY) -> float | None:
-    """Where the segment a-b enters the open box (lo, hi), as its parameter in [0, 1), or None if it does not."""
-    t_enter, t_exit = -math.inf, math.inf
-    for axis in (0, 1):
-        delta = b[axis] - a[axis]
-        if delta == 0:
-            if not lo[axis] < a[axis] < hi[axis]:
-                return None
-            continue
-        t1, t2 = (lo[axis] - a[axis]) / delta, (hi[axis] - a[axis]) / delta
-        t_enter, t_exit = max(t_enter, min(t1, t2)), min(t_exit, max(t1, t2))
-    if t_enter < t_exit and t_enter < 1 and t_exit > 0:
-        return max(t_enter, 0.0)
-    return None
-
-
 def crossings(world: World, points: Sequence[XY], first_k: int = 0) -> list[Crossing]:
     """Each door the path crosses (its interior inflated by the clearance, shrunk by τ), at its first
     crossing, in the order the path meets them; ``first_k`` is the instant of ``points[0]``."""
@@ -48,7 +33,7 @@ def crossings(world: World, points: Sequence[XY], first_k: int = 0) -> list[Cros
     for door, rect in world.inflated_doors():
         lo, hi = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE), (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
         for i, (a, b) in enumerate(zip(points, points[1:])):
-            t = _entry(a, b, lo, hi)
+            t = segment_entry(a, b, lo, hi)
             if t is not None:
                 found[door.name] = Crossing(door.name, first_k + i + 1, t)
                 break

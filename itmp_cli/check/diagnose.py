@@ -285,17 +285,13 @@ def _at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
     return None
 
 
-def _conjuncts(f: ast.Formula) -> list[ast.Formula]:
-    return _conjuncts(f.left) + _conjuncts(f.right) if isinstance(f, ast.And) else [f]
-
-
 def _false_at_start(mission: ast.Mission, world: World) -> list[str]:
     start = _start_plan(world)
     if _at_start(mission.formula, world, start) is not False:
         return []
     where = f"the start {format_point(world.robot.start)}"
     reasons = []
-    for part in _conjuncts(mission.formula):
+    for part in ast.conjuncts(mission.formula):
         if _at_start(part, world, start) is not False:
             continue
         text = format_formula(part)
@@ -338,7 +334,7 @@ def _deadlines_too_near(formula: ast.Formula, world: World) -> list[str]:
     (``F in(r)``), that no steps reach."""
     reasons = []
     obstacles = [r for _, r in world.inflated_obstacles()]
-    for part in _conjuncts(formula):
+    for part in ast.conjuncts(formula):
         match part:
             case ast.Eventually(target, bound) | ast.Until(_, target, bound) if not _is_task_chain(part):
                 place = _place_of(target, world)
@@ -371,7 +367,7 @@ def _chain_windows_too_short(formula: ast.Formula, world: World, obstacles: list
     """``PickUp[j] U[a,b] DropOff[j, p]`` as a conjunct (or under F): the first pick-up finds j where the
     world puts it, and the drop at p needs the GoTo steps between the two poses plus the drop itself."""
     reasons = []
-    for part in _conjuncts(formula):
+    for part in ast.conjuncts(formula):
         chain = part.arg if isinstance(part, ast.Eventually) and part.bound is None else part
         if not (_is_task_chain(chain) and chain.bound is not None and isinstance(chain.left, ast.PickUp)):
             continue
@@ -404,7 +400,7 @@ def _is_task_chain(f: ast.Formula) -> bool:
 def _kept_out(formula: ast.Formula, world: World) -> list[str]:
     """A place the mission must reach (a conjunct ``F ...``) inside a region it keeps out of (a conjunct
     ``G !in(r)``, or ``G !through(r)`` for a point in r's interior)."""
-    parts = _conjuncts(formula)
+    parts = ast.conjuncts(formula)
     outside = {p.arg.arg.region: "in" for p in parts if _always_outside(p)}
     outside |= {
         p.arg.arg.region: "through"

@@ -17,6 +17,7 @@ from ..spec import ast
 from ..spec.format import format_formula, format_number, format_point
 from ..world import HOME, Robot, World, normalise_heading, pose_offset
 from .chance import as_planned, crossings, fallback_chance, with_fallbacks
+from .segments import segment_entry
 
 TOLERANCE = 0.01
 CHANCE_TOLERANCE = 2e-6
@@ -334,17 +335,8 @@ def _check_workspace(states: tuple[_State, ...], world: World, robot: Robot) -> 
 
 
 def _enters_open_box(a: XY, b: XY, lo: XY, hi: XY) -> bool:
-    """Whether the segment a-b meets the open box (lo, hi): slab clipping of the parameter t in [0, 1]."""
-    t_enter, t_exit = -math.inf, math.inf
-    for axis in (0, 1):
-        delta = b[axis] - a[axis]
-        if delta == 0:
-            if not lo[axis] < a[axis] < hi[axis]:
-                return False
-            continue
-        t1, t2 = (lo[axis] - a[axis]) / delta, (hi[axis] - a[axis]) / delta
-        t_enter, t_exit = max(t_enter, min(t1, t2)), min(t_exit, max(t1, t2))
-    return t_enter < t_exit and t_enter < 1 and t_exit > 0
+    """Whether the segment a-b meets the open box (lo, hi)."""
+    return segment_entry(a, b, lo, hi) is not None
 
 
 def _check_blocking(trace: _Trace, world: World) -> list[Violation]:

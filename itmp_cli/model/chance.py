@@ -12,8 +12,9 @@ import math
 
 from ..world import World
 from .auxiliaries import Auxiliaries
-from .core import LinExpr, Literal, Model, Var, ge, le
+from .core import LinExpr, Model, Var, ge, le
 from .dynamics import Fleet
+from .obstacles import box_sides, one_side
 
 LOG_FLOOR = math.log(1e-6)
 """The least log-chance the deadline part may take: a plan whose deadline chance is below 1e-6 is no plan
@@ -51,26 +52,11 @@ class Chance:
         """Every step keeps the side rule against the inflated door, unless the door is crossed: a clause
         of the four sides and ``crossed`` (last, so a start sets it only where no side holds)."""
         m, ws = self.model, self.world.workspace
+        if rect.x.hi <= ws.x.lo or rect.x.lo >= ws.x.hi or rect.y.hi <= ws.y.lo or rect.y.lo >= ws.y.hi:
+            return  # outside the workspace: never crossed
         st = fleet.robots[0]
         for s in range(1, st.K + 1):
-            sides = []
-            for side, (coords, bound, below) in {
-                "left": (st.x, rect.x.lo, True),
-                "right": (st.x, rect.x.hi, False),
-                "below": (st.y, rect.y.lo, True),
-                "above": (st.y, rect.y.hi, False),
-            }.items():
-                ends = [le(coords[t], bound) if below else ge(coords[t], bound) for t in (s - 1, s)]
-                if any(c.never_true() for c in ends):
-                    continue
-                b = m.binary(f"door_{i}_{side}_{s}")
-                for c in ends:
-                    m.implies(Literal(b), c)
-                sides.append((b, ends))
-            if rect.x.hi <= ws.x.lo or rect.x.lo >= ws.x.hi or rect.y.hi <= ws.y.lo or rect.y.lo >= ws.y.hi:
-                continue  # outside the workspace: never crossed
-            m.clause([*(Literal(b) for b, _ in sides), Literal(crossed)])
-            auxiliaries.sides.append([*sides, (crossed, [])])
+            one_side(m, auxiliaries, box_sides(st, s, rect), (f"door_{i}_", f"_{s}"), (crossed, []))
 
     def _add_deadline(self, auxiliaries: Auxiliaries) -> None:
         """q ≤ 0 and q ≤ the tangents of log P(speed ≥ L/T) at the lengths where the chance is 1/2 and 9/10."""

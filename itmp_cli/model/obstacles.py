@@ -12,8 +12,46 @@ import itertools
 from ..oracle.geometry import side_rule_holds
 from ..world import Rect, World
 from .auxiliaries import Auxiliaries
-from .core import LinExpr, Literal, Model, Var, ge, le
+from .core import Constraint, LinExpr, Literal, Model, Var, ge, le
 from .dynamics import Fleet, State
+
+
+def one_side(
+    model: Model,
+    auxiliaries: Auxiliaries,
+    sides: dict[str, list[Constraint]],
+    named: tuple[str, str],
+    unless: tuple[Var, list[Constraint]] | None = None,
+) -> None:
+    """The side rule's clause: one of ``sides`` holds, each a binary (named ``head + side + tail`` from
+    ``named``) implying its rows (a
+    side the bounds rule out gets none), or else ``unless``, a literal implying its own rows. Recorded for
+    completing a start, ``unless`` last, so a start sets it only where no side holds."""
+    options: list[tuple[Var, list[Constraint]]] = []
+    for side, rows in sides.items():
+        if any(c.never_true() for c in rows):
+            continue
+        options.append((model.binary(named[0] + side + named[1]), rows))
+    if unless is not None:
+        options.append(unless)
+    for var, rows in options:
+        for c in rows:
+            model.implies(Literal(var), c)
+    model.clause(Literal(var) for var, _ in options)
+    auxiliaries.sides.append(options)
+
+
+def box_sides(st: State, s: int, box: Rect | tuple) -> dict[str, list[Constraint]]:
+    """The four sides of the side rule for step ``s`` against a box (a Rect, or (x_lo, x_hi, y_lo, y_hi)
+    whose bounds may be expressions): both ends left of it, right of it, below it or above it."""
+    x_lo, x_hi, y_lo, y_hi = (box.x.lo, box.x.hi, box.y.lo, box.y.hi) if isinstance(box, Rect) else box
+    ends = (s - 1, s)
+    return {
+        "left": [le(st.x[t], x_lo) for t in ends],
+        "right": [ge(st.x[t], x_hi) for t in ends],
+        "below": [le(st.y[t], y_lo) for t in ends],
+        "above": [ge(st.y[t], y_hi) for t in ends],
+    }
 
 
 class Obstacles:
@@ -44,28 +82,8 @@ class Obstacles:
         m, ws = self.model, self.world.workspace
         if r.x.hi <= ws.x.lo or r.x.lo >= ws.x.hi or r.y.hi <= ws.y.lo or r.y.lo >= ws.y.hi:
             return  # entirely outside the workspace: no pose can reach its interior
-        x, y = st.x, st.y
         for s in range(1, st.K + 1):
-            sides = []
-            for side, (coords, bound, below) in {
-                "left": (x, r.x.lo, True),
-                "right": (x, r.x.hi, False),
-                "below": (y, r.y.lo, True),
-                "above": (y, r.y.hi, False),
-            }.items():
-                ends = (
-                    [le(coords[s - 1], bound), le(coords[s], bound)]
-                    if below
-                    else [ge(coords[s - 1], bound), ge(coords[s], bound)]
-                )
-                if any(c.never_true() for c in ends):
-                    continue
-                b = m.binary(f"{st.prefix}side_{name}_{side}_{s}")
-                for c in ends:
-                    m.implies(Literal(b), c)
-                sides.append((b, ends))
-            m.clause(Literal(b) for b, _ in sides)
-            self.auxiliaries.sides.append(sides)
+            one_side(m, self.auxiliaries, box_sides(st, s, r), (f"{st.prefix}side_{name}_", f"_{s}"))
 
     def add_moving(self) -> None:
         """Blocking objects: every step of every robot during which no robot holds the object keeps the side
@@ -81,25 +99,17 @@ class Obstacles:
             for st in fleet.robots:
                 half = (o.size or 0.0) / 2 + st.robot.size / 2
                 for s in range(1, fleet.K + 1):
-                    sides = []
-                    for side, (coords, centre, below) in {
-                        "left": (st.x, ox[s], True),
-                        "right": (st.x, ox[s], False),
-                        "below": (st.y, oy[s], True),
-                        "above": (st.y, oy[s], False),
-                    }.items():
-                        ends = [le(coords[t], centre - half) if below else ge(coords[t], centre + half) for t in (s - 1, s)]
-                        b = m.binary(f"{st.prefix}clear_{j}_{side}_{s}")
-                        for c in ends:
-                            m.implies(Literal(b), c)
-                        sides.append((b, ends))
+                    # the box round where the object lies at s (where it lay at s-1 unless someone held it)
+                    box = (ox[s] - half, ox[s] + half, oy[s] - half, oy[s] + half)
                     # or some robot holds it before or after the step: then it is no obstacle
                     held = ge(LinExpr.build([(v, 1.0) for v, k in carries if k in (s - 1, s)]), 1)
-                    excused = m.binary(f"{st.prefix}held_{j}_{s}")
-                    m.implies(Literal(excused), held)
-                    sides.append((excused, [held]))
-                    m.clause(Literal(b) for b, _ in sides)
-                    self.auxiliaries.sides.append(sides)
+                    one_side(
+                        m,
+                        self.auxiliaries,
+                        box_sides(st, s, box),
+                        (f"{st.prefix}clear_{j}_", f"_{s}"),
+                        (m.binary(f"{st.prefix}held_{j}_{s}"), [held]),
+                    )
 
     def add_separation(self) -> None:
         """Every two robots, at both ends of every step, apart along one axis by half the sum of their sizes,
@@ -109,23 +119,17 @@ class Obstacles:
         for a, b in itertools.combinations(self.fleet.robots, 2):
             gap = (a.robot.size + b.robot.size) / 2
             for s in range(1, self.fleet.K + 1):
-                sides = []
-                for side, (ca, cb, sign) in {
-                    "left": (a.x, b.x, 1.0),
-                    "right": (a.x, b.x, -1.0),
-                    "below": (a.y, b.y, 1.0),
-                    "above": (a.y, b.y, -1.0),
-                }.items():
+                sides = {
                     # left: a's x at most b's x - gap (sign 1); right: a's x at least b's x + gap (sign -1)
-                    ends = [le((ca[t] - cb[t]) * sign, -gap) for t in (s - 1, s)]
-                    if any(c.never_true() for c in ends):
-                        continue
-                    v = m.binary(f"apart_{a.robot.name}_{b.robot.name}_{side}_{s}")
-                    for c in ends:
-                        m.implies(Literal(v), c)
-                    sides.append((v, ends))
-                m.clause(Literal(v) for v, _ in sides)
-                self.auxiliaries.sides.append(sides)
+                    side: [le((ca[t] - cb[t]) * sign, -gap) for t in (s - 1, s)]
+                    for side, (ca, cb, sign) in {
+                        "left": (a.x, b.x, 1.0),
+                        "right": (a.x, b.x, -1.0),
+                        "below": (a.y, b.y, 1.0),
+                        "above": (a.y, b.y, -1.0),
+                    }.items()
+                }
+                one_side(m, self.auxiliaries, sides, (f"apart_{a.robot.name}_{b.robot.name}_", f"_{s}"))
 
     def add_all(self) -> None:
         for name in self.rects:

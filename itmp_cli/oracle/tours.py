@@ -48,15 +48,11 @@ class Tour:
     """Indices of the visits in the order travelled."""
 
 
-def _conjuncts(f: ast.Formula) -> list[ast.Formula]:
-    return _conjuncts(f.left) + _conjuncts(f.right) if isinstance(f, ast.And) else [f]
-
-
 def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
     """The visits of a conjunction of eventual tasks, or None when the mission is not of that kind
     (fewer than two such tasks, a task whose pose is not known, an object dropped twice)."""
     tasks = [
-        c.arg for c in _conjuncts(formula) if isinstance(c, ast.Eventually) and c.bound is None and isinstance(c.arg, ast.Task)
+        c.arg for c in ast.conjuncts(formula) if isinstance(c, ast.Eventually) and c.bound is None and isinstance(c.arg, ast.Task)
     ]
     if len(tasks) < 2:
         return None

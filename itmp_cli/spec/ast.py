@@ -338,6 +338,20 @@ def _qualified_term(term: LinTerm, robot: str) -> LinTerm:
     return LinTerm.of({Shifted(var(s.var), s.shifts): c for s, c in term.coefs}, term.const)
 
 
+def conjuncts(f: Formula) -> list[Formula]:
+    """The parts of a conjunction, left to right (the formula itself when it is none); without recursion,
+    as a generated mission may conjoin hundreds of parts."""
+    found: list[Formula] = []
+    stack = [f]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, And):
+            stack += [node.right, node.left]
+        else:
+            found.append(node)
+    return found
+
+
 @dataclass(frozen=True)
 class Mission:
     """A parsed mission: the formula plus where it came from, for messages."""
