@@ -183,17 +183,14 @@ def _half_plane(f: ast.Relation) -> Box | None:
 
 
 def _distance(origin: Box, place: Box, world: World) -> float:
-    """Between a point and a bounded box (either way round: the distance is symmetric), the exact distance
-    among the obstacles; between two boxes, or to a half-plane, the distance ignoring them."""
+    """Between a point and a bounded region (either way round: the distance is symmetric), the exact
+    distance among the obstacles; between two points (the task chain's exact legs measure those), two
+    regions, or to a half-plane, the distance ignoring them."""
     gap = _gap(origin, place)
-    if not all(map(math.isfinite, origin + place)):
+    points = [b[0] == b[1] and b[2] == b[3] for b in (origin, place)]
+    if not all(map(math.isfinite, origin + place)) or all(points) or not any(points):
         return gap
-    if origin[0] == origin[1] and origin[2] == origin[3]:
-        point, box = (origin[0], origin[2]), place
-    elif place[0] == place[1] and place[2] == place[3]:
-        point, box = (place[0], place[2]), origin
-    else:
-        return gap
+    (point, box) = ((origin[0], origin[2]), place) if points[0] else ((place[0], place[2]), origin)
     obstacles = [r for _, r in world.inflated_obstacles()]
     exact = manhattan_distance_to_box(point, box, world.workspace, obstacles)
     return gap if exact is None else max(gap, exact)
