@@ -179,6 +179,9 @@ class WorldObject(_Strict):
     """Carried, the robot keeps the carrying envelope out of what blocks (docs/semantics.md, "Carried
     loads"; needs a size). Off by default: the envelope is conservative, and a box in a corner or
     against a shelf may then not be picked up at all."""
+    movable: Annotated[bool, Field(strict=True)] = False
+    """A plan may pick the object up as often as it likes, named by the mission or not (to clear it out of
+    the way); without it the object moves only by the pick-ups the mission asks for (spec/handling.py)."""
 
     @model_validator(mode="after")
     def _sized_if_blocking(self) -> WorldObject:

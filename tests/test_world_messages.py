@@ -148,7 +148,7 @@ def test_a_misspelt_key_is_one_problem_not_two() -> None:
         (
             "objects:\n  - {id: 1, position: [5, 5], door: 1}",
             "door",
-            "objects[0]: unknown key 'door' (known here: approach, blocks, id, keep_clear, name, position, size)",
+            "objects[0]: unknown key 'door' (known here: approach, blocks, id, keep_clear, movable, name, position, size)",
         ),
         (
             "regions: {z: {x: [0, 1], y: [0, 1], keepout: true}}",
