@@ -19,4 +19,4 @@ def test_a_state_atom_or_term_allows_one_pickup() -> None:
 
 
 def test_an_unnamed_object_is_absent() -> None:
-    assert pickup_limits(parse_formula("F GoTo((1, 1)) U GoHome")) == {}
+    assert pickup_limits(parse_formula("F GoTo(1, 1) U GoHome")) == {}
