@@ -21,10 +21,13 @@ def step_kind(primitive: str, obj: int | None) -> str:
 class State:
     """Per-instant variables of one robot: ``x[k]``, ``y[k]``, ``h[k][i]`` (heading i), ``step[s][kind]``
     (the primitive of the step ending at s), ``carry[j][k]``; ``ox[j][k]``, ``oy[j][k]`` are the objects'
-    positions, shared by the fleet."""
+    positions, shared by the fleet. ``carriable``: the objects a pick-up may take (the others have no
+    PickUp or DropOff binaries)."""
 
-    def __init__(self, model: Model, world: World, horizon: int, objects: list[int], robot: Robot, prefix: str = ""):
-        self.model, self.world, self.K, self.objects = model, world, horizon, objects
+    def __init__(
+        self, model: Model, world: World, horizon: int, objects: list[int], carriable: list[int], robot: Robot, prefix: str = ""
+    ):
+        self.model, self.world, self.K, self.objects, self.carriable = model, world, horizon, objects, carriable
         self.robot, self.prefix = robot, prefix
         self.headings = world.headings()
         self.x: list[Var] = []
@@ -54,7 +57,7 @@ class State:
         """One primitive per step; only GoTo moves or turns the robot."""
         m, K = self.model, self.K
         kinds = [Primitive.GOTO, Primitive.STAY] + [
-            step_kind(p, j) for j in self.objects for p in (Primitive.PICKUP, Primitive.DROPOFF)
+            step_kind(p, j) for j in self.carriable for p in (Primitive.PICKUP, Primitive.DROPOFF)
         ]
         self.step = [None] + [{str(kind): m.binary(f"{self.prefix}{kind}_{s}") for kind in kinds} for s in range(1, K + 1)]
         for s in range(1, K + 1):
@@ -74,13 +77,20 @@ class State:
 
 
 class Fleet:
-    """Every robot's ``State`` on shared instants, and the objects: where each lies, who carries it."""
+    """Every robot's ``State`` on shared instants, and the objects: where each lies, who carries it.
 
-    def __init__(self, model: Model, world: World, horizon: int, objects: list[int]):
-        self.model, self.world, self.K, self.objects = model, world, horizon, objects
+    ``pickups``: per object, how many pick-ups all robots together may make, None for as many as a plan
+    likes (docs/semantics.md, "Objects move when the mission asks"); an object absent from it never."""
+
+    def __init__(self, model: Model, world: World, horizon: int, objects: list[int], pickups: dict[int, int | None]):
+        self.model, self.world, self.K, self.objects, self.pickups = model, world, horizon, objects, pickups
         self.headings = world.headings()
         several = len(world.robots) > 1
-        self.robots = [State(model, world, horizon, objects, r, f"{r.name}_" if several else "") for r in world.robots]
+        self.carriable = [j for j in objects if pickups.get(j, 0) != 0]
+        """The objects some pick-up may take."""
+        self.robots = [
+            State(model, world, horizon, objects, self.carriable, r, f"{r.name}_" if several else "") for r in world.robots
+        ]
         self.ox: dict[int, list[Var]] = {}
         self.oy: dict[int, list[Var]] = {}
         self.held: dict[tuple[int, int], Var] = {}
@@ -91,6 +101,7 @@ class Fleet:
             state.add_pose()
             state.add_primitives()
         self.add_objects()
+        self.add_pickup_limits()
         return self
 
     def robot(self, name: str) -> State:
@@ -124,6 +135,13 @@ class Fleet:
             m.add(eq(self.oy[j][0], py))
             for st in self.robots:
                 m.add(eq(st.carry[j][0], 0))
+            if j not in self.carriable:  # never picked up: never carried, it lies where it lies
+                for k in range(1, K + 1):
+                    m.add(eq(self.ox[j][k], px))
+                    m.add(eq(self.oy[j][k], py))
+                    for st in self.robots:
+                        m.add(eq(st.carry[j][k], 0))
+                continue
             forbidden = [i for i, t in enumerate(self.headings) if t not in o.approach]
             for k in range(K + 1):
                 for st in self.robots:
@@ -162,3 +180,13 @@ class Fleet:
             for k in range(K + 1):
                 if self.objects:
                     m.add(le(LinExpr.build((st.carry[j][k], 1.0) for j in self.objects), 1))
+
+    def add_pickup_limits(self) -> None:
+        """All robots together pick each object up at most as often as ``pickups`` allows (a bound the steps
+        cannot reach adds no row)."""
+        for j in self.carriable:
+            limit = self.pickups[j]
+            if limit is None:
+                continue
+            picks = [(st.step[s][step_kind(Primitive.PICKUP, j)], 1.0) for st in self.robots for s in range(1, self.K + 1)]
+            self.model.add(le(LinExpr.build(picks), limit))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from ..plan import Waypoint
 from ..spec import ast
+from ..spec.handling import pickup_limits
 from ..world import World
 from .auxiliaries import Auxiliaries
 from .chance import Chance
@@ -46,7 +47,7 @@ class Encoding:
         self.formulation, self.world, self.K, self.objects = formulation, world, horizon, objects
         self.model = Model(global_big_m=SLIDES_BIG_M if formulation == "slides" else None, grid_exact=True)
         self.auxiliaries = Auxiliaries()
-        self.fleet = Fleet(self.model, world, horizon, objects).build()
+        self.fleet = Fleet(self.model, world, horizon, objects, allowed_pickups(formula, world, objects)).build()
         self.obstacle_rows = Obstacles(self.model, world, self.fleet, self.auxiliaries)
         self.obstacle_rows.add_moving()
         self.obstacle_rows.add_separation()
@@ -120,3 +121,10 @@ class Encoding:
 
     def start_from(self, plan: Traces) -> dict[Var, float] | None:
         return start_from(self.model, self.fleet, self.auxiliaries, plan)
+
+
+def allowed_pickups(formula: ast.Formula, world: World, objects: list[int]) -> dict[int, int | None]:
+    """How often a plan may pick each modelled object up: as the mission asks (spec/handling.py), or as
+    often as it likes (None) for an object the world marks ``movable``."""
+    limits = pickup_limits(formula)
+    return {j: None if world.object(j).movable else limits.get(j, 0) for j in objects}

@@ -257,7 +257,7 @@ robots:
   - {id: r1, start: [500, 1500], size: 400}
   - {id: r2, start: [500, 500], size: 400}
 objects:
-  - {id: 1, position: [3000, 1500], size: 400, blocks: true, approach: [0]}
+  - {id: 1, position: [3000, 1500], size: 400, blocks: true, approach: [0], movable: true}
 locations: {a: [5500, 1500], b: [5500, 500]}
 """
 

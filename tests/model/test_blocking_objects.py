@@ -72,9 +72,9 @@ def test_a_moved_box_blocks_where_it_was_put() -> None:
 
 def test_a_box_in_the_way_may_be_carried_along() -> None:
     """From the near side (heading 0) the robot picks box 1 up and carries it to the goal: 4000, not 4600,
-    though the mission never names the box."""
+    though the mission never names the box: the world marks it movable."""
     data = copy.deepcopy(BOXES)
-    data["objects"][0]["approach"] = [0]
+    data["objects"][0].update(approach=[0], movable=True)
     result, _ = plan("F GoTo(goal)", data, solver="cpsat")
     assert result.objective_value == pytest.approx(4000)
     assert "PickUp" in [w.primitive for w in result.waypoints]
