@@ -70,6 +70,17 @@ def test_a_moved_box_blocks_where_it_was_put() -> None:
     assert "collision" in kinds
 
 
+@pytest.mark.parametrize("solver", ["cpsat", "highs"])
+def test_a_box_the_mission_does_not_name_stays_where_it_lies(solver: str) -> None:
+    """The same box, facing the robot, not marked movable: the model never picks it up (docs/semantics.md,
+    "Objects move when the mission asks"), so the robot goes round it, though carrying it would be shorter."""
+    data = copy.deepcopy(BOXES)
+    data["objects"][0]["approach"] = [0]
+    result, _ = plan("F GoTo(goal)", data, solver=solver, always_solve=True)
+    assert result.objective_value == pytest.approx(4600)
+    assert "PickUp" not in [w.primitive for w in result.waypoints]
+
+
 def test_a_box_in_the_way_may_be_carried_along() -> None:
     """From the near side (heading 0) the robot picks box 1 up and carries it to the goal: 4000, not 4600,
     though the mission never names the box: the world marks it movable."""
