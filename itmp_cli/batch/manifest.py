@@ -10,24 +10,20 @@ tasks carry the files' text, so a worker on another machine needs no shared file
 from __future__ import annotations
 
 import csv
-import hashlib
-import json
 import math
 import os
 import re
 from collections.abc import Callable, Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import yaml
 
 from ..errors import InputError, LocatedInputError, SourceLocation, SpecError, WorldError
 from ..io_util import read_text
 from ..planning.request import Request
-
-if TYPE_CHECKING:
-    from .worker import Outcome
+from .worker import Task
 
 OPTIONS: dict[str, type] = {
     "objective": str,
@@ -46,39 +42,6 @@ NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,199}")
 MAX_REPORTED = 20
 """Bad rows listed in one error; the count says how many more there are."""
 TRUE, FALSE = ("true", "yes", "1"), ("false", "no", "0")
-
-
-@dataclass(frozen=True)
-class Task:
-    """One mission, ready for any worker: names, the files' text, and the checked request."""
-
-    name: str
-    spec_path: str
-    """The spec's path as messages show it (relative to where itmp runs when the manifest's is)."""
-    spec_text: str
-    world_path: str
-    world_text: str
-    request: Request
-
-    noun = "mission"
-    doing = "planning this mission"
-
-    @property
-    def key(self) -> str:
-        """The resume key: a hash of what decides the plan, the two texts and the options (not the
-        paths, so a manifest moved or run from elsewhere resumes)."""
-        inputs = {"spec": self.spec_text, "world": self.world_text, "request": asdict(self.request)}
-        return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode("utf-8")).hexdigest()
-
-    def run(self) -> Outcome:
-        from .worker import plan_task
-
-        return plan_task(self)
-
-    def lost(self, why: str) -> Outcome:
-        from .worker import failure
-
-        return failure(self, 3, why)
 
 
 @dataclass

@@ -1,9 +1,9 @@
-"""The results folder of ``itmp batch``, and the batch run over it (through the shared runner).
+"""The results folder of ``itmp batch``, and the batch run over it (through the shared runner, jobs/runner.py).
 
 Layout of ``OUT/``: ``plans/NAME.json`` (the plan, as ``itmp plan --format json --no-timing`` prints
 it), ``errors/NAME.json`` (a mission without a plan: its exit code and message), ``summary.jsonl``
 (a line per mission, in the manifest's order, with the times) and ``keys/NAME.key`` (the mission's
-resume key, runner.py). Only this process writes there, each result atomically; while a run goes on
+resume key, jobs/runner.py). Only this process writes there, each result atomically; while a run goes on
 the summary grows a line per outcome, and at the end, interrupted or not, it is rewritten whole: one
 line per finished mission.
 """
@@ -18,14 +18,20 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ..io_util import write_atomic
+from ..jobs.runner import Folder, Options, Report, run_jobs
 from ..plan import dumps
-from .manifest import Task
-from .runner import Folder, Options, Report, run_jobs
-from .worker import Outcome, warm_up
+from .worker import Outcome, Task, warm_up
 
 
 class Results(Folder[Task, Outcome]):
     """A batch's folder: a plan or an error record per mission, and the summary."""
+
+    command = "itmp batch"
+    option = "-o"
+    plural = "missions"
+    again = "plans them again"
+    verb = "planning"
+    failures = "without a plan"
 
     def __init__(self, folder: Path):
         super().__init__(folder)
@@ -129,6 +135,6 @@ def summary_record(task: Task, outcome: Outcome) -> dict[str, Any]:
 
 
 def run_batch(tasks: list[Task], folder: Path, options: Options, say: Callable[[str], None]) -> Report:
-    """Plan the unfinished missions of ``tasks`` into ``folder`` (runner.run_jobs says what happens on
+    """Plan the unfinished missions of ``tasks`` into ``folder`` (run_jobs says what happens on
     an interrupt: nothing finished is lost)."""
     return run_jobs(tasks, Results(folder), options, say, warm_up)

@@ -1,20 +1,48 @@
-"""One mission planned in a worker: the task's texts parsed, planned through the library, and the
-plan (or the error) returned as an ``Outcome`` the parent writes. Nothing here touches the results
-folder, so a worker on another machine needs only the package."""
+"""One mission planned in a worker: the ``Task`` (a job of the runner, jobs/runner.py) carries its
+files' texts, which are parsed and planned through the library, and the plan (or the error) goes
+back as an ``Outcome`` the parent writes. Nothing here touches the results folder, so a worker on
+another machine needs only the package."""
 
 from __future__ import annotations
 
-import os
-import socket
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 from ..errors import ItmpError
-from .manifest import Task
+from ..jobs.job import input_key, worker_id
+from ..planning.request import Request
 
 STATUS_OF_EXIT = {1: "no-plan", 2: "invalid-input", 3: "solver-failure", 4: "check-failed"}
 """The summary's status for a mission without a plan, by the exit code ``itmp plan`` would give."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """One mission, ready for any worker: names, the files' text, and the checked request."""
+
+    name: str
+    spec_path: str
+    """The spec's path as messages show it (relative to where itmp runs when the manifest's is)."""
+    spec_text: str
+    world_path: str
+    world_text: str
+    request: Request
+
+    noun = "mission"
+    doing = "planning this mission"
+
+    @property
+    def key(self) -> str:
+        """The resume key: a hash of what decides the plan, the two texts and the options (not the
+        paths, so a manifest moved or run from elsewhere resumes)."""
+        return input_key({"spec": self.spec_text, "world": self.world_text, "request": asdict(self.request)})
+
+    def run(self) -> Outcome:
+        return plan_task(self)
+
+    def lost(self, why: str) -> Outcome:
+        return failure(self, 3, why)
 
 
 @dataclass(frozen=True)
@@ -38,10 +66,6 @@ class Outcome:
     worker: str = ""
     """host:pid of the process that planned it."""
     warnings: tuple[str, ...] = field(default=())
-
-
-def worker_id() -> str:
-    return f"{socket.gethostname()}:{os.getpid()}"
 
 
 def warm_up() -> None:

@@ -1,10 +1,10 @@
 """The runner that ``itmp batch`` and ``itmp bench`` share: skip what is finished, hand the rest to an
 engine, store each outcome the moment it arrives, and stop cleanly on Ctrl-C or SIGTERM.
 
-What it runs is a ``Job`` (a mission to plan, a benchmark run to time): anything with a unique
-name, a key of its inputs, and a ``run`` a worker calls. Where outcomes go is a ``Folder``: each
-command says how its results are laid out (batch: results.py; bench: bench/harness.py), and the
-runner does the rest: the lock, resume by key, progress, the messages.
+What it runs is a ``Job`` (job.py: a mission to plan, a benchmark run to time). Where outcomes go
+is a ``Folder``: each command says how its results are laid out and how its messages speak (batch:
+batch/results.py; bench: bench/runs.py), and the runner does the rest: the lock, resume by key,
+progress, the messages.
 
 Resume keys: beside its result, each job's key (a hash of everything that decides its result) is
 kept in ``keys/NAME.key``, written after the result. A job is finished when its result is there and
@@ -21,44 +21,21 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Generic, Protocol, TypeVar
+from typing import Generic, TypeVar
 
 from ..errors import InputError, Terminated
 from ..io_util import write_atomic
+from .job import Job
 
 ENGINES = ("local", "dask")
 
 
-class Job(Protocol):
-    """A unit of work any engine can run. It is pickled to its worker, so it carries its inputs."""
-
-    @property
-    def name(self) -> str:
-        """Unique within a run: the name of its result file, and how the engines tell jobs apart."""
-        ...
-
-    @property
-    def key(self) -> str:
-        """A hash of everything its result depends on (resume compares it)."""
-        ...
-
-    @property
-    def noun(self) -> str:
-        """What it is, for messages: "mission"."""
-        ...
-
-    @property
-    def doing(self) -> str:
-        """What a worker does with it, for messages: "planning this mission"."""
-        ...
-
-    def run(self) -> Any:
-        """Do the work, in a worker; the outcome goes back to the runner (pickled)."""
-        ...
-
-    def lost(self, why: str) -> Any:
-        """The outcome to record when the workers die on it each time (``why`` says how)."""
-        ...
+def check_engine(engine: str, scheduler: str | None) -> None:
+    """The engine options of a command line, checked before any work: a known engine, a scheduler only for Dask."""
+    if engine not in ENGINES:
+        raise InputError(f"--engine {engine}: choose one of {', '.join(ENGINES)}")
+    if scheduler is not None and engine != "dask":
+        raise InputError("--scheduler needs --engine dask")
 
 
 J = TypeVar("J", bound=Job)
@@ -101,17 +78,18 @@ class Folder(Generic[J, R]):
     One process at a time may write a folder (a lock file says so).
     """
 
-    command = "itmp batch"
-    """Prefix of every message."""
-    option = "-o"
-    """The option that names the folder, for messages."""
-    plural = "missions"
-    again = "plans them again"
-    """What ``--force`` does, for the message on skipped jobs."""
-    verb = "planning"
-    """The progress bar's label."""
-    failures = "without a plan"
-    """The progress bar's count of failed outcomes."""
+    command: str
+    """Prefix of every message: "itmp batch"."""
+    option: str
+    """The option that names the folder, for messages: "-o"."""
+    plural: str
+    """What the jobs are, for messages: "missions"."""
+    again: str
+    """What ``--force`` does, for the message on skipped jobs: "plans them again"."""
+    verb: str
+    """The progress bar's label: "planning"."""
+    failures: str
+    """The progress bar's count of failed outcomes: "without a plan"."""
     resumable = True
     """Whether the folder outlives the run (a bench without ``--runs`` keeps its runs in a temporary one)."""
 

@@ -22,7 +22,7 @@ from multiprocessing.process import BaseProcess
 from typing import Any
 
 from ..errors import SolverError, Terminated
-from .runner import Job
+from .job import Job
 
 MAX_ATTEMPTS = 3
 """Runs of one job whose worker died, before it is recorded as failed (it may be what kills them)."""
