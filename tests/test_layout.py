@@ -95,7 +95,7 @@ def test_only_the_command_line_and_the_bench_import_batch() -> None:
     users = sorted(
         m for m, names in MODULES.items() if not _under(m, "itmp_cli.batch") and any(_under(n, "itmp_cli.batch") for n in names)
     )
-    assert users == ["itmp_cli.bench.harness", "itmp_cli.cli"]  # the bench's runs are jobs of the batch runner
+    assert users == ["itmp_cli.cli"]  # the bench's runs are jobs of jobs/, not of the batch
 
 
 def test_the_rules_see_the_imports_they_are_about() -> None:

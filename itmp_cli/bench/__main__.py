@@ -1,7 +1,7 @@
-"""``python -m itmp_cli.bench --one ...``: one benchmark run in a child process (see harness)."""
+"""``python -m itmp_cli.bench --one ...``: one benchmark run in a child process (see measure.py)."""
 
 import sys
 
-from .harness import child_main
+from .measure import child_main
 
 sys.exit(child_main(sys.argv[1:]))

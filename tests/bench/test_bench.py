@@ -9,8 +9,11 @@ import json
 import pytest
 from conftest import run_itmp
 
-from itmp_cli.bench import harness as bench
-from itmp_cli.bench.harness import COLUMNS, add_ratios
+from itmp_cli.bench import isolate
+from itmp_cli.bench.config import REFERENCE, configure
+from itmp_cli.bench.measure import run_one
+from itmp_cli.bench.report import COLUMNS, add_ratios
+from itmp_cli.errors import InputError
 
 TINY = (
     "--family",
@@ -74,7 +77,7 @@ def test_csv_has_one_row_per_run_with_the_documented_columns(csv_run) -> None:
 
 
 def test_without_always_solve_the_geometry_settles_the_seed() -> None:
-    row = bench.run_one("seed", 1, "cbc", "tight", 20.0)
+    row = run_one("seed", 1, "cbc", "tight", 20.0)
     assert row["status"] == "optimal" and row["matches_bound"] and row["solver_used"] is False
     assert row["solve_ms"] == 0.0 and row["objective"] == 42500.0
 
@@ -139,21 +142,21 @@ def test_ratio_is_against_the_baseline_on_the_same_instance_and_formulation() ->
 
 
 def test_a_run_that_overruns_its_wall_clock_is_a_timeout(monkeypatch) -> None:
-    monkeypatch.setattr(bench, "TIMEOUT_SLACK_S", 0.0)
-    row = bench.run_isolated("seed", 1, "cbc", "tight", 0.01)  # killed long before the interpreter is up
+    monkeypatch.setattr(isolate, "TIMEOUT_SLACK_S", 0.0)
+    row = isolate.run_isolated("seed", 1, "cbc", "tight", 0.01)  # killed long before the interpreter is up
     assert row["status"] == "timeout" and row["total_ms"] > 0
 
 
 def test_a_child_that_dies_is_a_crash_not_a_harness_failure() -> None:
-    row = bench.run_isolated("no-such-family", 1, "cbc", "tight", 5.0)
+    row = isolate.run_isolated("no-such-family", 1, "cbc", "tight", 5.0)
     assert row["status"] == "crash" and "no-such-family" in row["message"]
 
 
 @pytest.mark.parametrize("family, size", [("passages", 2), ("maze", 3), ("clutter", 10)])
 def test_straightforward_z3_model_finds_the_planners_optimum(family: str, size: int) -> None:
     """The hand-written Z3 model is a second, independent model of a go-to instance: same optimum."""
-    direct = bench.run_one(family, size, bench.REFERENCE, "tight", 60.0)
-    planned = bench.run_one(family, size, "cbc", "tight", 60.0)
+    direct = run_one(family, size, REFERENCE, "tight", 60.0)
+    planned = run_one(family, size, "cbc", "tight", 60.0)
     assert direct["status"] == planned["status"] == "optimal"
     assert direct["horizon"] == planned["horizon"]
     assert direct["objective"] == pytest.approx(planned["objective"], abs=1e-6)
@@ -161,19 +164,19 @@ def test_straightforward_z3_model_finds_the_planners_optimum(family: str, size: 
 
 
 def test_straightforward_z3_model_refuses_other_missions() -> None:
-    row = bench.run_one("pickdrop", 1, bench.REFERENCE, "tight", 20.0)
+    row = run_one("pickdrop", 1, REFERENCE, "tight", 20.0)
     assert row["status"] == "error" and "F GoTo(goal)" in row["message"]
 
 
 def test_auto_can_be_the_baseline() -> None:
     """`--baseline auto` compares against the default rule (it was an internal error)."""
-    config = bench.configure("quick", ["seed"], None, ["auto", "cpsat"], None, None, "auto", lambda _msg: None)
+    config = configure("quick", ["seed"], None, ["auto", "cpsat"], None, None, "auto", lambda _msg: None)
     assert config.baseline == "auto"
-    with pytest.raises(bench.InputError, match="must be one of the solvers run"):
-        bench.configure("quick", ["seed"], None, ["cpsat"], None, None, "auto", lambda _msg: None)
+    with pytest.raises(InputError, match="must be one of the solvers run"):
+        configure("quick", ["seed"], None, ["cpsat"], None, None, "auto", lambda _msg: None)
 
 
 def test_the_default_baseline_follows_the_solvers_run() -> None:
     """Found by a new-user trial: `--solver cpsat --solver highs` failed for want of cbc, the default."""
-    assert bench.configure("quick", ["seed"], None, ["cpsat", "highs"], None, None, None, lambda _msg: None).baseline == "cpsat"
-    assert bench.configure("quick", ["seed"], None, ["highs", "cbc"], None, None, None, lambda _msg: None).baseline == "cbc"
+    assert configure("quick", ["seed"], None, ["cpsat", "highs"], None, None, None, lambda _msg: None).baseline == "cpsat"
+    assert configure("quick", ["seed"], None, ["highs", "cbc"], None, None, None, lambda _msg: None).baseline == "cbc"

@@ -1,4 +1,4 @@
-"""itmp bench through the batch runner: the same report from one worker, two, or a Dask LocalCluster;
+"""itmp bench through the shared runner (jobs/): the same report from one worker, two, or a Dask LocalCluster;
 a bench interrupted mid-run leaves no process and resumes without running again what finished; a
 changed input runs again."""
 
