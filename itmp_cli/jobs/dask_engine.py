@@ -50,7 +50,7 @@ def run(todo: list[Any], jobs: int, scheduler: str | None, deliver: Callable[[An
                     processes=True,
                     host="127.0.0.1",
                     dashboard_address="127.0.0.1:0",  # None still opens one on every interface
-                    silence_logs=logging.CRITICAL,  # the batch reports what matters; a cancelled gather is no news
+                    silence_logs=logging.CRITICAL,  # the runner reports what matters; a cancelled gather is no news
                 )
             finally:
                 signal.signal(signal.SIGINT, previous)
