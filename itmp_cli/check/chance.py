@@ -10,10 +10,7 @@ from dataclasses import dataclass
 
 from ..world import World
 from .segments import segment_entry
-
-TOLERANCE = 0.01
-"""τ of the checker (check/verify.py): a step may graze an inflated door by τ without crossing it."""
-XY = tuple[float, float]
+from .trace import TOLERANCE, XY
 
 
 @dataclass(frozen=True)
@@ -27,8 +24,9 @@ class Crossing:
 
 
 def crossings(world: World, points: Sequence[XY], first_k: int = 0) -> list[Crossing]:
-    """Each door the path crosses (its interior inflated by the clearance, shrunk by τ), at its first
-    crossing, in the order the path meets them; ``first_k`` is the instant of ``points[0]``."""
+    """Each door the path crosses (its interior inflated by the clearance, shrunk by τ: a step may graze it
+    by τ without crossing it), at its first crossing, in the order the path meets them; ``first_k`` is the
+    instant of ``points[0]``."""
     found: dict[str, Crossing] = {}
     for door, rect in world.inflated_doors():
         lo, hi = (rect.x.lo + TOLERANCE, rect.y.lo + TOLERANCE), (rect.x.hi - TOLERANCE, rect.y.hi - TOLERANCE)
@@ -98,3 +96,15 @@ def with_fallbacks(world: World, points: Sequence[XY], continuations: dict[str, 
         total += before * (1 - p) * fallback_chance(world, points, c, continuations.get(c.door))
         before *= p
     return total + before * deadline_chance(world, length(points))
+
+
+def continuation(contingency: dict) -> list[XY] | None:
+    """The path of one entry of a plan's JSON ``success.contingencies`` from its door's approach instant;
+    None for ``plan: "none"`` (no fallback)."""
+    fallback = contingency.get("plan")
+    return None if fallback == "none" else [(float(w["x"]), float(w["y"])) for w in fallback]
+
+
+def continuations(plan: dict) -> dict[str, list[XY] | None]:
+    """Each door's fallback path, read from a plan's JSON form: what with_fallbacks and the simulation follow."""
+    return {c["door"]: continuation(c) for c in (plan.get("success") or {}).get("contingencies") or []}

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-XY = tuple[float, float]
+from .trace import XY
 
 
 def swept_square(a: XY, b: XY, half: float) -> list[XY]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-XY = tuple[float, float]
+from .trace import XY
 
 
 def segment_entry(a: XY, b: XY, lo: XY, hi: XY) -> float | None:
@@ -21,3 +21,8 @@ def segment_entry(a: XY, b: XY, lo: XY, hi: XY) -> float | None:
     if t_enter < t_exit and t_enter < 1 and t_exit > 0:
         return max(t_enter, 0.0)
     return None
+
+
+def enters_open_box(a: XY, b: XY, lo: XY, hi: XY) -> bool:
+    """Whether the segment a-b meets the open box (lo, hi)."""
+    return segment_entry(a, b, lo, hi) is not None

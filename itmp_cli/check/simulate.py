@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world import World
-from .chance import XY, crossings, length
+from .chance import crossings, length
+from .trace import XY
 
 Z95 = 1.959963984540054
 """The standard normal quantile of 0.975: a two-sided 95 % interval."""

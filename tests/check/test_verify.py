@@ -10,7 +10,9 @@ from typing import Any
 
 import pytest
 
+from itmp_cli.check.formula import _MEANINGS
 from itmp_cli.check.verify import Violation, trace_tasks, truth_values, verify_plan
+from itmp_cli.spec import ast
 from itmp_cli.spec.parser import parse_formula
 from itmp_cli.world import World, load_world, parse_world
 
@@ -540,3 +542,13 @@ def test_object_keys_with_a_leading_zero_are_refused(seed_plan: dict[str, Any]) 
     seed_plan["waypoints"][0]["objects"]["01"] = [0.0, 0.0]
     problems = verify_plan(SEED_MISSION, SEED_WORLD, seed_plan)
     assert problems and "no leading zero" in str(problems[0])
+
+
+def test_every_kind_of_formula_node_has_a_meaning() -> None:
+    # The evaluator dispatches on a node's exact class: a kind of node it does not know would reach no rule.
+    # Only the language's own nodes: the model has nodes of its own (model/desugar.py) that no plan's mission holds.
+    def concrete(cls: type) -> set[type]:
+        kinds = [c for c in cls.__subclasses__() if c.__module__ == ast.__name__]
+        return {cls} if not kinds else set().union(*(concrete(c) for c in kinds))
+
+    assert concrete(ast.Formula) == set(_MEANINGS)
