@@ -96,8 +96,9 @@ def _load(
 ) -> tuple[ast.Mission, World | None]:
     """The mission and the world (with ``--margin`` applied), references checked, warnings said; ``foresee``
     also warns of what cannot hold in the world (``itmp plan`` says it as the reasons of its "no plan")."""
-    from .check.diagnose import resolved, warnings_for
+    from .binding import resolved
     from .io_util import STDIN
+    from .oracle.diagnose import warnings_for
     from .spec import load_formula
     from .world import load_world
 

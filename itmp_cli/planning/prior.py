@@ -14,10 +14,10 @@ from dataclasses import dataclass, replace
 from pydantic import ValidationError
 
 from ..check.chance import deadline_chance
-from ..check.diagnose import certain_failures, infeasibility_reasons
 from ..errors import NoPlanError
 from ..model.readback import Traces
 from ..oracle.bounds import chain_stages, reach_bound, stages_cost
+from ..oracle.diagnose import certain_failures, infeasibility_reasons
 from ..oracle.firstplan import geometric_plan
 from ..oracle.tours import best_tour, ordered_chain, unordered_visits
 from ..plan import Objective

@@ -18,7 +18,8 @@ if TYPE_CHECKING:
 def check_mission(mission: ast.Mission, world: World) -> tuple[ast.Mission, list[str]]:
     """What ``itmp plan`` checks before planning: every name the mission uses is in the world
     (InputError otherwise); the mission with its objects by id, and the warnings it would print."""
-    from ..check.diagnose import resolved, warnings_for
+    from ..binding import resolved
+    from ..oracle.diagnose import warnings_for
 
     mission = resolved(mission, world)
     return mission, warnings_for(mission, world)

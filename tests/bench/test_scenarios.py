@@ -9,7 +9,7 @@ import yaml
 from conftest import SEED_SPEC, SEED_WORLD
 
 from itmp_cli.bench import scenarios
-from itmp_cli.check.diagnose import check_references
+from itmp_cli.binding import check_references
 from itmp_cli.errors import InputError
 from itmp_cli.oracle.geometry import free, manhattan_shortest_path
 from itmp_cli.planning.planner import Planner, Request

@@ -233,7 +233,7 @@ def test_makespan_is_the_last_step_any_robot_acts_and_a_sequence_keeps_it() -> N
 
 def test_unqualified_state_atoms_need_a_robot_where_there_are_several() -> None:
     world = parse_world(CROSSING_WORLD)
-    from itmp_cli.check.diagnose import check_references
+    from itmp_cli.binding import check_references
     from itmp_cli.errors import SpecError
 
     text = "F GoTo(1000, 3000) & G x <= 3500"

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from itmp_cli.check.diagnose import infeasibility_reasons
+from itmp_cli.oracle.diagnose import infeasibility_reasons
 from itmp_cli.oracle.geometry import euclidean_shortest_path
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import parse_formula

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from itmp_cli.check.diagnose import check_references
+from itmp_cli.binding import check_references
 from itmp_cli.errors import SpecError
 from itmp_cli.spec import ast, format_formula, parse_formula
 from itmp_cli.spec.parser import closest, grammar_text, keywords

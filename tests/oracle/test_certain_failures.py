@@ -1,4 +1,4 @@
-"""A reason for every "no plan" known before solving (check/diagnose.py, certain_failures): said as the
+"""A reason for every "no plan" known before solving (oracle/diagnose.py, certain_failures): said as the
 reason of exit 1 by ``itmp plan``, with no solve, and as a warning by ``itmp check``."""
 
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 from conftest import run_itmp
 
-from itmp_cli.check.diagnose import certain_failures
 from itmp_cli.errors import NoPlanError, SpecError
+from itmp_cli.oracle.diagnose import certain_failures
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import parse_formula
 from itmp_cli.spec.ast import Mission

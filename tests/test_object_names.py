@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from conftest import run_itmp
 
-from itmp_cli.check.diagnose import name_objects
+from itmp_cli.binding import name_objects
 from itmp_cli.errors import SpecError, WorldError
 from itmp_cli.planning.planner import Planner, Request
 from itmp_cli.spec import format_formula, parse_formula
