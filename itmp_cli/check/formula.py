@@ -280,7 +280,8 @@ def check_spec(formula: ast.Formula, trace: Trace, world: World) -> list[Violati
 
 
 def tasks_on(formula: ast.Formula, trace: Trace, world: World) -> list[tuple[int, str]]:
-    """Each task atom of the mission with every instant at which it holds, as (instant, task) sorted."""
+    """Each task atom of the mission with every instant at which it holds, and every pick-up or drop-off the
+    plan makes that no such atom shows (an object set down on the way), as (instant, task) sorted."""
     evaluator = Evaluator(trace, world)
     tasks = {node for node in formula.walk() if isinstance(node, ast.Task)}
     named = {o.id: o.name for o in world.objects if o.name is not None}
@@ -291,4 +292,16 @@ def tasks_on(formula: ast.Formula, trace: Trace, world: World) -> list[tuple[int
             task = replace(task, obj=named[task.obj])
         return format_formula(task)
 
-    return sorted({(k, shown(task)) for task in tasks for k in range(trace.horizon + 1) if evaluator.holds(task, k)})
+    held = [(k, task) for task in tasks for k in range(trace.horizon + 1) if evaluator.holds(task, k)]
+    several = len(trace.robots) > 1
+    for robot, states in trace.robots.items():
+        for state in states[1:]:
+            kind = {Primitive.PICKUP: ast.PickUp, Primitive.DROPOFF: ast.DropOff}.get(state.primitive)
+            if kind is None or state.object is None:
+                continue
+            shows = any(
+                k == state.k and isinstance(t, kind) and t.obj == state.object and t.robot in (None, robot) for k, t in held
+            )
+            if not shows:
+                held.append((state.k, kind(state.object, robot=robot if several else None)))
+    return sorted({(k, shown(task)) for k, task in held})

@@ -4,10 +4,13 @@ primitive's precondition and effect, and where the objects are and who holds the
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable
 
 from ..plan import HANDLING, Primitive
+from ..spec import ast
 from ..spec.format import format_number, format_point
+from ..spec.handling import pickup_limits
 from ..world import Rect, Robot, World
 from .polygons import overlaps_interior
 from .segments import enters_open_box
@@ -381,4 +384,31 @@ def _check_objects(states: tuple[State, ...], world: World, robot: Robot) -> lis
                         "without being carried",
                     )
                 )
+    return found
+
+
+def check_pickups(formula: ast.Formula, trace: Trace, world: World) -> list[Violation]:
+    """An object is picked up only as often as the mission asks it to be moved, unless the world marks it
+    movable (docs/semantics.md, "Objects move when the mission asks")."""
+    limits = pickup_limits(formula)
+    movable = {o.id for o in world.objects if o.movable}
+    pickups = sorted(
+        (state.k, state.object)
+        for states in trace.robots.values()
+        for state in states[1:]
+        if state.primitive == Primitive.PICKUP and state.object is not None and state.object not in movable
+    )
+    found: list[Violation] = []
+    made: Counter[int] = Counter()
+    for k, obj in pickups:
+        made[obj] += 1
+        allowed = limits.get(obj, 0)
+        if made[obj] <= allowed:
+            continue
+        why = (
+            f"the mission names no task or term of object {obj}, so it is never moved"
+            if allowed == 0
+            else f"it is pick-up {made[obj]} of object {obj}, and the mission asks for at most {allowed}"
+        )
+        found.append(Violation(k, "pickup", f"PickUp[{obj}]: {why} (mark it movable: true in the world to allow more)"))
     return found

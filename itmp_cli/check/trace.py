@@ -28,7 +28,7 @@ class Violation:
     """One reason a plan is rejected; ordering by instant makes reports read along the trace."""
 
     k: int  # instant, or the instant a step ends at; -1 for whole-plan problems
-    kind: str  # workspace, collision, primitive, object, spec, objective, format
+    kind: str  # workspace, collision, primitive, object, pickup, spec, objective, format
     message: str
 
     def __str__(self) -> str:

@@ -17,7 +17,7 @@ from ..spec.robots import unqualified
 from ..world import HOME, World
 from .claims import check_report, criterion
 from .formula import Evaluator, check_spec, tasks_on
-from .motion import check_motion
+from .motion import check_motion, check_pickups
 from .trace import PlanFormatError, Trace, Violation, read_trace
 
 
@@ -33,6 +33,7 @@ def verify_plan(formula: ast.Formula, world: World, plan: dict) -> list[Violatio
     return sorted(
         [
             *check_motion(trace, world),
+            *check_pickups(formula, trace, world),
             *check_spec(formula, trace, world),
             *check_report(formula, world, trace, plan, judge=verify_plan),
         ]

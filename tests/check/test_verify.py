@@ -20,6 +20,10 @@ ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
 SEED_WORLD = load_world(ROOT / "specs" / "seed" / "world.yaml")
 SEED_MISSION = parse_formula((ROOT / "specs" / "seed" / "mission.ltl").read_text())
+MOVABLE_SEED_WORLD = parse_world(
+    (ROOT / "specs" / "seed" / "world.yaml").read_text().replace("approach: [0]}", "approach: [0], movable: true}")
+)
+"""The seed world whose object a plan may move though the mission does not name it: for missions about other things."""
 
 
 def load_plan(name: str) -> dict[str, Any]:
@@ -31,12 +35,12 @@ def seed_plan() -> dict[str, Any]:
     return load_plan("seed_plan.json")
 
 
-def seed_violations(plan: Any, mission: str | None = None) -> list[Violation]:
+def seed_violations(plan: Any, mission: str | None = None, world: World = SEED_WORLD) -> list[Violation]:
     """Violations of a (mutated) plan; its tasks list, which a mutation leaves stale, is left out."""
     formula = SEED_MISSION if mission is None else parse_formula(mission)
     if isinstance(plan, dict):
         plan = {key: value for key, value in plan.items() if key != "tasks"}
-    return verify_plan(formula, SEED_WORLD, plan)
+    return verify_plan(formula, world, plan)
 
 
 def test_a_tasks_list_that_lies_is_rejected(seed_plan: dict[str, Any]) -> None:
@@ -173,7 +177,7 @@ def test_teleported_carried_object_is_an_object_violation(seed_plan: dict[str, A
 def test_uncarried_object_that_moves_is_an_object_violation(seed_plan: dict[str, Any]) -> None:
     for wp in seed_plan["waypoints"][7:]:
         wp["objects"]["1"] = [-3000.0, 4000.0]
-    violations = seed_violations(seed_plan, "F GoHome")
+    violations = seed_violations(seed_plan, "F GoHome", MOVABLE_SEED_WORLD)
     assert [(v.k, v.kind) for v in violations] == [(7, "object")]
     assert "moves from (-4000, 4000) to (-3000, 4000) in step 6 -> 7 without being carried" in violations[0].message
 
@@ -305,10 +309,10 @@ def test_mission_naming_things_the_world_lacks(seed_plan: dict[str, Any]) -> Non
 
 
 def test_spec_messages_descend_into_the_failing_part(seed_plan: dict[str, Any]) -> None:
-    (always,) = seed_violations(seed_plan, "F GoHome & G x <= 3500")
+    (always,) = seed_violations(seed_plan, "F GoHome & G x <= 3500", MOVABLE_SEED_WORLD)
     assert (always.k, always.kind) == (1, "spec")
     assert "G x <= 3500 fails at k=1: x <= 3500 is false at k=1" in always.message
-    (event,) = seed_violations(seed_plan, "GoHome")
+    (event,) = seed_violations(seed_plan, "GoHome", MOVABLE_SEED_WORLD)
     assert "task atoms are events" in event.message
     (never,) = seed_violations(seed_plan, "PickUp[1] U GoTo(dock)")
     assert "task chain: GoTo(dock) is never achieved after PickUp[1] at k=2" in never.message
@@ -526,7 +530,7 @@ def test_pick_and_drop_is_a_valid_plan() -> None:
 def test_stay_must_not_change_anything() -> None:
     plan = pick_and_drop()
     plan["waypoints"][5]["theta"] = 90.0
-    (violation,) = verify_plan(parse_formula("true"), TINY, plan)
+    (violation,) = verify_plan(parse_formula("F carrying[1]"), TINY, plan)
     assert (violation.k, violation.kind) == (5, "primitive")
     assert "step 4 -> 5 (Stay) turns the robot from 0 to 90" in violation.message
 
@@ -552,3 +556,39 @@ def test_every_kind_of_formula_node_has_a_meaning() -> None:
         return {cls} if not kinds else set().union(*(concrete(c) for c in kinds))
 
     assert concrete(ast.Formula) == set(_MEANINGS)
+
+
+# --------------------------------------------------------------------------- objects move when the mission asks
+
+
+def test_a_plan_that_moves_an_object_the_mission_does_not_name_is_refused_at_its_pickup(seed_plan: dict[str, Any]) -> None:
+    (violation,) = seed_violations(seed_plan, "F GoHome")
+    assert (violation.k, violation.kind) == (2, "pickup")
+    assert "PickUp[1]: the mission names no task or term of object 1, so it is never moved" in violation.message
+    assert "movable: true" in violation.message
+    assert seed_violations(seed_plan, "F GoHome", MOVABLE_SEED_WORLD) == []
+
+
+def test_a_second_pickup_beyond_the_missions_count_is_refused() -> None:
+    plan = trace_plan(
+        [
+            waypoint(0, "Start", 0.0),
+            waypoint(1, "GoTo", 9.0),
+            waypoint(2, "PickUp", 9.0, obj=1, carrying=1),
+            waypoint(3, "GoTo", 5.0, carrying=1, obj_at=(6.0, 0.0)),
+            waypoint(4, "DropOff", 5.0, obj=1, obj_at=(6.0, 0.0)),
+            waypoint(5, "PickUp", 5.0, obj=1, carrying=1, obj_at=(6.0, 0.0)),
+            waypoint(6, "DropOff", 5.0, obj=1, obj_at=(6.0, 0.0)),
+        ]
+    )
+    (violation,) = verify_plan(parse_formula("F carrying[1]"), TINY, plan)
+    assert (violation.k, violation.kind) == (5, "pickup")
+    assert "it is pick-up 2 of object 1, and the mission asks for at most 1" in violation.message
+    assert verify_plan(parse_formula("F DropOff[1] & F DropOff[1, (6, 0)]"), TINY, plan) == []
+
+
+def test_the_tasks_list_shows_a_drop_off_the_mission_does_not_name() -> None:
+    plan = pick_and_drop()
+    assert trace_tasks(parse_formula("F PickUp[1]"), TINY, plan) == [(2, "PickUp[1]"), (4, "DropOff[1]")]
+    # a drop-off the mission names is listed once, as the mission writes it
+    assert trace_tasks(parse_formula("F DropOff[1, (6, 0)]"), TINY, plan) == [(2, "PickUp[1]"), (4, "DropOff[1, (6, 0)]")]
