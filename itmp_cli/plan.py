@@ -38,6 +38,13 @@ class Objective(enum.StrEnum):
     FEASIBLE = "feasible"
 
 
+FORMULATIONS = ("tight", "eager", "slides")
+"""How the model is written (docs/encoding.md). ``tight`` (default): obstacles added lazily, only those
+a plan runs into. ``eager``: every obstacle-step pair up front. ``slides``: eager, with the source
+slides' one global big-M for every implication; kept selectable so the benchmarks show what each
+improvement buys."""
+
+
 def rounded(value: float) -> float:
     """Fixed rounding for output; never prints -0.0."""
     r = round(float(value), DECIMALS)

@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from ..plan import Waypoint
+from ..plan import FORMULATIONS, Waypoint
 from ..spec import ast
 from ..world import World
 from .auxiliaries import Auxiliaries
@@ -19,10 +19,6 @@ from .objectives import EuclideanLengths, makespan, manhattan, moving_steps
 from .obstacles import Obstacles
 from .readback import Traces, start_from, steps_of, traces
 
-FORMULATIONS = ("tight", "eager", "slides")
-"""``tight`` (default): obstacles added lazily, only those a plan runs into (docs/encoding.md).
-``eager``: every obstacle-step pair up front. ``slides``: eager, with the source slides' one global
-big-M for every implication; kept selectable so the benchmarks show what each improvement buys."""
 SLIDES_BIG_M = 1e6
 
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import InputError
-from ..model.encoder import FORMULATIONS
-from ..plan import Objective
+from ..plan import FORMULATIONS, Objective
 
 DEFAULT_MAX_HORIZON = 30
 
