@@ -4,14 +4,68 @@ from __future__ import annotations
 
 import subprocess
 import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
 from importlib import metadata
 
 from ..errors import InputError
 from ..model.core import Model
 from .base import Backend, Result, Status
 
-SOLVERS = ("cbc", "highs", "z3", "cpsat")
-"""Always installed with itmp; any other solver PuLP finds on the machine works too, by its PuLP name."""
+
+@dataclass(frozen=True)
+class Registered:
+    """How to make one solver's back end, and how to tell its version; both load its library."""
+
+    make: Callable[[str], Backend]
+    version: Callable[[], str]
+
+
+def _pulp(name: str) -> Backend:
+    from .milp import MilpBackend
+
+    return MilpBackend(name)
+
+
+def _z3(name: str) -> Backend:
+    from .smt import SmtBackend
+
+    return SmtBackend()
+
+
+def _cpsat(name: str) -> Backend:
+    from .cpsat import CpSatBackend
+
+    return CpSatBackend()
+
+
+def _pulp_version() -> str:
+    import pulp
+
+    return pulp.__version__
+
+
+def _z3_version() -> str:
+    import z3
+
+    return z3.get_version_string()
+
+
+def _ortools_version() -> str:
+    import ortools
+
+    return ortools.__version__
+
+
+REGISTRY = {
+    "cbc": Registered(_pulp, lambda: _cbc_version() or f"bundled with PuLP {_pulp_version()}"),
+    "highs": Registered(_pulp, lambda: metadata.version("highspy")),
+    "z3": Registered(_z3, _z3_version),
+    "cpsat": Registered(_cpsat, _ortools_version),
+}
+"""The solvers always installed with itmp, by canonical name; any other solver PuLP finds on the
+machine works too, by its PuLP class name, through the PuLP back end."""
+SOLVERS = tuple(REGISTRY)
 AUTO = "auto"
 """The default: no solver when exact geometry settles the mission, else the one ``choose`` names."""
 
@@ -39,7 +93,8 @@ def _other_pulp_solvers() -> list[str]:
 def solver_name(name: str) -> str:
     """The canonical name of a solver: ``auto``, one of SOLVERS, or an available PuLP solver's class name.
 
-    Only a name outside SOLVERS asks PuLP (and so loads it); InputError lists what is available.
+    The one check of a solver's name. Only a name outside SOLVERS asks PuLP (and so loads it);
+    InputError lists what is available.
     """
     key = name.strip().lower()
     key = _PULP_NAMES.get(key, key)
@@ -58,17 +113,8 @@ def get_backend(name: str) -> Backend:
     key = solver_name(name)
     if key == AUTO:
         raise ValueError("'auto' names a rule, not a back end: use choose(model)")
-    if key == "z3":
-        from .smt import SmtBackend
-
-        return SmtBackend()
-    if key == "cpsat":
-        from .cpsat import CpSatBackend
-
-        return CpSatBackend()
-    from .milp import MilpBackend
-
-    return MilpBackend(key)
+    registered = REGISTRY.get(key)
+    return (_pulp if registered is None else registered.make)(key)
 
 
 EXPORTERS = {".lp": "cbc", ".mps": "cbc", ".smt2": "z3", ".pb": "cpsat", ".pbtxt": "cpsat"}
@@ -78,12 +124,12 @@ EXPORTERS = {".lp": "cbc", ".mps": "cbc", ".smt2": "z3", ".pb": "cpsat", ".pbtxt
 def exporter(solver: str, suffix: str) -> Backend:
     """The back end that writes ``--export-model`` for a solver: the solver's own, or for ``auto`` the
     one whose format the suffix names; InputError when the suffix fits neither."""
-    suffix = suffix.lower()
-    if solver_name(solver) == AUTO:
+    suffix, key = suffix.lower(), solver_name(solver)
+    if key == AUTO:
         if suffix not in EXPORTERS:
             raise InputError(f"--export-model needs a file name ending in {', '.join(EXPORTERS)}")
         return get_backend(EXPORTERS[suffix])
-    backend = get_backend(solver)
+    backend = get_backend(key)
     if suffix not in backend.export_suffixes:
         raise InputError(f"--export-model with {backend.name} needs a {' or '.join(backend.export_suffixes)} file name")
     return backend
@@ -110,17 +156,8 @@ def choose(model: Model) -> tuple[str, str]:
 
 def available_solvers() -> list[tuple[str, str]]:
     """(name, version) of every solver usable on this machine, sorted by name."""
-    import ortools
-    import pulp
-    import z3
-
-    found = [
-        ("cbc", _cbc_version() or f"bundled with PuLP {pulp.__version__}"),
-        ("highs", metadata.version("highspy")),
-        ("z3", z3.get_version_string()),
-        ("cpsat", ortools.__version__),
-    ]
-    found += [(other, f"through PuLP {pulp.__version__}") for other in _other_pulp_solvers()]
+    found = [(name, registered.version()) for name, registered in REGISTRY.items()]
+    found += [(other, f"through PuLP {_pulp_version()}") for other in _other_pulp_solvers()]
     return sorted(found, key=lambda entry: entry[0].lower())
 
 
@@ -145,6 +182,7 @@ __all__ = [
     "AUTO",
     "ALIASES",
     "Backend",
+    "REGISTRY",
     "Result",
     "SOLVERS",
     "Status",

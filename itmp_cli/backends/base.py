@@ -1,13 +1,20 @@
-"""What every back end returns: an explicit status that tells a proven optimum from a mere plan."""
+"""The back-end interface (lower, run, read back) and what every back end returns: an explicit status
+that tells a proven optimum from a mere plan."""
 
 from __future__ import annotations
 
 import enum
 import time
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Generic, TypeVar
 
 from ..model.core import Model, Var
+
+Lowered = TypeVar("Lowered")
+"""What ``lower`` makes of a model for one back end."""
+Answer = TypeVar("Answer")
+"""What ``run`` gets from the solver, for ``read_back``."""
 
 
 class Status(enum.Enum):
@@ -42,25 +49,47 @@ def elapsed_ms(started: float) -> float:
     return (time.perf_counter() - started) * 1000.0
 
 
-class Backend(Protocol):
-    """One lowering of the planning model to one kind of solver.
-
-    Each back end is split the same way: ``lower`` (the model in the solver's terms), ``run`` (the
-    solver, under the time limit) and ``read_back`` (the answer as a ``Result`` over model variables).
+class Backend(ABC, Generic[Lowered, Answer]):
+    """One lowering of the planning model to one kind of solver, in three stages every back end has:
+    ``lower`` (the model in the solver's terms), ``run`` (the solver, under the time limit) and
+    ``read_back`` (the answer as a ``Result`` over model variables). ``solve`` chains them, times the
+    solver (the lowering is not counted) and turns the solver's own failures into ``Status.ERROR``.
     """
 
     name: str
     export_suffixes: tuple[str, ...]
     """File name endings ``export`` writes, e.g. ``(".lp", ".mps")``."""
+    failures: tuple[type[Exception], ...] = ()
+    """The exceptions by which a stage says the solver failed on the model (an ERROR, not a crash)."""
 
-    def decline_reason(self, model: Model) -> str | None:
+    def decline_reason(self, model: Model, *, optimise: bool = True) -> str | None:
         """Why this back end cannot solve ``model`` exactly, or None when it can."""
-        ...
+        return None
 
-    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
-        """Solve ``model``; with ``optimise`` false, any plan will do."""
-        ...
+    @abstractmethod
+    def lower(self, model: Model, optimise: bool) -> Lowered:
+        """The model in the solver's terms; with ``optimise`` false, any plan will do."""
 
+    @abstractmethod
+    def run(self, lowered: Lowered, time_limit: float | None) -> Answer:
+        """The solver on the lowered model, stopped after ``time_limit`` seconds (None: no limit)."""
+
+    @abstractmethod
+    def read_back(self, lowered: Lowered, answer: Answer) -> Result:
+        """The solver's answer as a status and values of the model's variables."""
+
+    @abstractmethod
     def export(self, model: Model, path: str) -> None:
         """Write the lowered model in a format chosen by the file's suffix."""
-        ...
+
+    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
+        """Lower, run and read back ``model``; ``solve_ms`` is the solver's time (reading back included)."""
+        started = time.perf_counter()
+        try:
+            lowered = self.lower(model, optimise)
+            started = time.perf_counter()
+            result = self.read_back(lowered, self.run(lowered, time_limit))
+        except self.failures as e:
+            return Result(Status.ERROR, solve_ms=elapsed_ms(started), message=str(e))
+        result.solve_ms = elapsed_ms(started)
+        return result

@@ -17,14 +17,13 @@ from __future__ import annotations
 import errno
 import functools
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Result, Status, elapsed_ms
+from .base import Backend, Result, Status
 
 if TYPE_CHECKING:
     from ortools.sat.python import cp_model
@@ -299,7 +298,7 @@ def decline_reason(model: Model, *, optimise: bool = True) -> str | None:
     return None
 
 
-class CpSatBackend:
+class CpSatBackend(Backend[Lowering, tuple["cp_model.CpSolver", "cp_model.CpSolverStatus"]]):
     """OR-Tools CP-SAT on the model's integer form; declines models no integer grid holds exactly.
 
     Runs with one worker and a fixed seed, so a model's answer is the same on every run (without a
@@ -311,6 +310,7 @@ class CpSatBackend:
     name = "cpsat"
     export_suffixes = (".pb", ".pbtxt")
     """Binary or text protocol buffer (CpModelProto). One-dot suffixes, so ``Path(name).suffix`` tells them apart."""
+    failures = (Decline,)
 
     def __init__(self) -> None:
         # Like the other back ends, the solver's library is loaded with the back end (cp_model brings
@@ -320,23 +320,11 @@ class CpSatBackend:
     def decline_reason(self, model: Model, *, optimise: bool = True) -> str | None:
         return decline_reason(model, optimise=optimise)
 
-    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
-        started = time.perf_counter()
-        try:
-            lowering = self.lower(model, optimise)
-        except Decline as e:
-            return Result(Status.ERROR, solve_ms=elapsed_ms(started), message=str(e))  # the reason decline_reason gives
-        started = time.perf_counter()  # like the other back ends: the solver's time, not the lowering's
-        solver, status = self.run(lowering, time_limit)
-        result = self.read_back(lowering, solver, status, optimise)
-        result.solve_ms = elapsed_ms(started)
-        return result
-
     def lower(self, model: Model, optimise: bool) -> Lowering:
-        """The CpModel, or ``Decline`` with the reason."""
+        """The CpModel, or ``Decline`` with the reason ``decline_reason`` gives."""
         return Lowering(Grid(model, optimise))
 
-    def run(self, lowering: Lowering, time_limit: float | None) -> tuple[cp_model.CpSolver, cp_model.CpSolverStatus]:
+    def run(self, lowered: Lowering, time_limit: float | None) -> tuple[cp_model.CpSolver, cp_model.CpSolverStatus]:
         from ortools.sat.python import cp_model
 
         solver = cp_model.CpSolver()
@@ -345,26 +333,27 @@ class CpSatBackend:
         solver.parameters.log_search_progress = False
         if time_limit is not None:
             solver.parameters.max_time_in_seconds = max(0.0, time_limit)
-        return solver, solver.solve(lowering.cp)
+        return solver, solver.solve(lowered.cp)
 
-    def read_back(self, lowering: Lowering, solver: cp_model.CpSolver, status: cp_model.CpSolverStatus, optimise: bool) -> Result:
+    def read_back(self, lowered: Lowering, answer: tuple[cp_model.CpSolver, cp_model.CpSolverStatus]) -> Result:
         """CP-SAT's status and solution in model terms; the answer is checked against the model itself."""
         from ortools.sat.python import cp_model
 
+        solver, status = answer
         if status == cp_model.INFEASIBLE:
             return Result(Status.INFEASIBLE)
         if status == cp_model.MODEL_INVALID:
-            return Result(Status.ERROR, message=f"CP-SAT rejected the lowered model: {lowering.cp.validate() or 'no details'}")
+            return Result(Status.ERROR, message=f"CP-SAT rejected the lowered model: {lowered.cp.validate() or 'no details'}")
         if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             limit = solver.parameters.max_time_in_seconds
             why = f"the time limit of {limit:g} s" if math.isfinite(limit) else solver.solution_info() or "no details"
             return Result(Status.UNKNOWN, message=f"CP-SAT stopped without a plan ({why})")
-        grid, model = lowering.grid, lowering.grid.model
+        grid, model = lowered.grid, lowered.grid.model
         solution = solver.response_proto.solution
-        values = {v: grid.value(v, solution[column.index]) for v, column in lowering.columns.items()}
+        values = {v: grid.value(v, solution[column.index]) for v, column in lowered.columns.items()}
         if not model.satisfied_by(values):  # a number rounded to the grid within REL_TOL moved a binding row
             return Result(Status.ERROR, message="CP-SAT's answer, scaled back from the grid, misses a row of the model")
-        proven = status == cp_model.OPTIMAL and optimise
+        proven = status == cp_model.OPTIMAL and grid.objective is not None  # an objective: optimality was asked for
         return Result(Status.OPTIMAL if proven else Status.FEASIBLE, values, model.objective.value(values))
 
     def export(self, model: Model, path: str) -> None:

@@ -11,7 +11,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,7 +19,7 @@ import pulp
 
 from ..errors import Terminated
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Result, Status, elapsed_ms
+from .base import Backend, Result, Status
 
 
 @contextlib.contextmanager
@@ -94,9 +93,11 @@ def _terms(expr: LinExpr, pv: dict[Var, pulp.LpVariable]) -> dict[pulp.LpVariabl
 
 
 class Lowering:
-    """The PuLP problem for a model, and the map from model variables to PuLP columns."""
+    """The PuLP problem for a model (without its objective when any plan will do), and the map from model
+    variables to PuLP columns."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, optimise: bool = True):
+        self.model, self.optimise = model, optimise
         prob = pulp.LpProblem("itmp", pulp.LpMinimize)
         pv: dict[Var, pulp.LpVariable] = {}
         for v in model.variables:
@@ -121,7 +122,8 @@ class Lowering:
             rows.append(_row(terms, const, pulp.LpConstraintGE))
         for i, row in enumerate(rows):
             prob.addConstraint(row, name=f"r{i}")
-        prob.setObjective(pulp.LpAffineExpression(list(_terms(model.objective, pv).items()), constant=model.objective.const))
+        objective = _terms(model.objective, pv) if optimise else {}
+        prob.setObjective(pulp.LpAffineExpression(list(objective.items()), constant=model.objective.const if optimise else 0.0))
         self.problem, self.columns = prob, pv
 
     @staticmethod
@@ -144,10 +146,11 @@ class Lowering:
             yield _row(terms, con.expr.const - (m if lit.positive else 0.0), sense)
 
 
-class MilpBackend:
+class MilpBackend(Backend[Lowering, None]):
     """CBC (bundled with PuLP), HiGHS (through highspy), or any other PuLP solver by its class name."""
 
     export_suffixes = (".lp", ".mps")
+    failures = (pulp.PulpSolverError,)
 
     def __init__(self, solver: str):
         self.name = solver
@@ -173,46 +176,34 @@ class MilpBackend:
             with _stdout_silenced():
                 prob.solve(solver)
 
-    def decline_reason(self, model: Model) -> str | None:
-        return None  # big-M rows from the bounds are exact for every model
-
-    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
-        lowering = self.lower(model, optimise)
-        started = time.perf_counter()
-        try:
-            self.run(lowering, time_limit, warm=model.start is not None)
-        except pulp.PulpSolverError as e:
-            return Result(Status.ERROR, message=str(e), solve_ms=elapsed_ms(started))
-        return self.read_back(lowering, model, optimise, started)
-
     def lower(self, model: Model, optimise: bool) -> Lowering:
-        lowering = Lowering(model)
-        if not optimise:
-            lowering.problem.setObjective(pulp.LpAffineExpression())
+        """The PuLP problem (big-M rows from the bounds are exact for every model), the start as initial values."""
+        lowering = Lowering(model, optimise)
         if model.start is not None:
             for v, value in model.start.items():
                 lowering.columns[v].setInitialValue(value)
         return lowering
 
-    def run(self, lowering: Lowering, time_limit: float | None, warm: bool) -> None:
-        self._run(lowering.problem, self._solver(time_limit, warm=warm))
+    def run(self, lowered: Lowering, time_limit: float | None) -> None:
+        """PuLP keeps the answer on the problem itself."""
+        self._run(lowered.problem, self._solver(time_limit, warm=lowered.model.start is not None))
 
-    def read_back(self, lowering: Lowering, model: Model, optimise: bool, started: float) -> Result:
-        status = _status(lowering.problem)
+    def read_back(self, lowered: Lowering, answer: None) -> Result:
+        status = _status(lowered.problem)
         if not status.has_plan:
-            return Result(status, solve_ms=elapsed_ms(started))
-        if not optimise:
+            return Result(status)
+        if not lowered.optimise:
             status = Status.FEASIBLE
-        values = self._polished(lowering, model)
-        return Result(status, values, model.objective.value(values), elapsed_ms(started))
+        values = self._polished(lowered)
+        return Result(status, values, lowered.model.objective.value(values))
 
-    def _polished(self, lowering: Lowering, model: Model) -> dict[Var, float]:
+    def _polished(self, lowering: Lowering) -> dict[Var, float]:
         """Fix the binaries at their rounded values and re-solve the LP.
 
         A binary the solver reports as 0.999999 lets a big-M row slip by M·1e-6;
         the LP with the discrete choices fixed gives the continuous values exactly.
         """
-        pv = lowering.columns
+        pv, model = lowering.columns, lowering.model
         raw = {v: (pv[v].varValue or 0.0) for v in model.variables}
         if all(abs(raw[v] - round(raw[v])) <= 1e-9 for v in model.binaries):
             return raw  # integral already: no row can slip, and re-solving could only move ties

@@ -14,8 +14,8 @@ own parser (docs/encoding.md, "The Z3 lowering").
 from __future__ import annotations
 
 import math
-import time
 from collections import Counter
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
@@ -23,7 +23,7 @@ import z3
 
 from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Result, Status, elapsed_ms
+from .base import Backend, Result, Status
 
 _RELATION = {Sense.LE: "<=", Sense.GE: ">=", Sense.EQ: "="}
 _HOLDS = {
@@ -193,53 +193,45 @@ def status_for(answer: z3.CheckSatResult, optimise: bool, has_model: bool) -> St
     return Status.FEASIBLE if has_model else Status.UNKNOWN
 
 
-class SmtBackend:
-    """Z3: ``Optimize`` to minimise, a plain ``Solver`` when any plan will do."""
+@dataclass
+class Engine:
+    """A lowered model: its text and constants, and the Z3 engine that holds it."""
+
+    lowering: Lowering
+    engine: z3.Optimize | z3.Solver
+    optimise: bool
+
+
+class SmtBackend(Backend[Engine, z3.CheckSatResult]):
+    """Z3: ``Optimize`` to minimise, a plain ``Solver`` when any plan will do; exact rationals, so every
+    model is solved as it is."""
 
     name = "z3"
     export_suffixes = (".smt2",)
+    failures = (z3.Z3Exception,)
 
-    def decline_reason(self, model: Model) -> str | None:
-        return None  # exact rationals: every model is solved as it is
-
-    def solve(self, model: Model, *, time_limit: float | None, optimise: bool) -> Result:
-        started = time.perf_counter()
-        try:
-            lowering, engine = self.lower(model, optimise, time_limit)
-            started = time.perf_counter()  # like the MILP back end: the solver's time, not the lowering's
-            answer = engine.check()
-            return self.read_back(lowering, engine, answer, model, optimise, started)
-        except z3.Z3Exception as e:
-            return Result(Status.ERROR, solve_ms=elapsed_ms(started), message=str(e))
-
-    def lower(self, model: Model, optimise: bool, time_limit: float | None) -> tuple[Lowering, z3.Optimize | z3.Solver]:
+    def lower(self, model: Model, optimise: bool) -> Engine:
         lowering = Lowering(model)
-        engine = lowering.engine(optimise)
-        if time_limit is not None:
-            engine.set(timeout=max(1, round(time_limit * 1000)))
-        return lowering, engine
+        return Engine(lowering, lowering.engine(optimise), optimise)
 
-    def read_back(
-        self,
-        lowering: Lowering,
-        engine: z3.Optimize | z3.Solver,
-        answer: z3.CheckSatResult,
-        model: Model,
-        optimise: bool,
-        started: float,
-    ) -> Result:
+    def run(self, lowered: Engine, time_limit: float | None) -> z3.CheckSatResult:
+        if time_limit is not None:
+            lowered.engine.set(timeout=max(1, round(time_limit * 1000)))
+        return lowered.engine.check()
+
+    def read_back(self, lowered: Engine, answer: z3.CheckSatResult) -> Result:
+        lowering, engine = lowered.lowering, lowered.engine
         found = self._model(engine) if answer != z3.unsat else None
         if answer == z3.unknown and found is not None:
             if not lowering.satisfied_by(found):
                 found = None  # a partial assignment from an interrupted search is no plan
-            elif optimise:
+            elif lowered.optimise:
                 found = self._polished(lowering, found)
-        status = status_for(answer, optimise, found is not None)
+        status = status_for(answer, lowered.optimise, found is not None)
         if not status.has_plan or found is None:
-            reason = engine.reason_unknown() if answer == z3.unknown else ""
-            return Result(status, solve_ms=elapsed_ms(started), message=reason)
+            return Result(status, message=engine.reason_unknown() if answer == z3.unknown else "")
         values = lowering.values(found)
-        return Result(status, values, model.objective.value(values), elapsed_ms(started))
+        return Result(status, values, lowering.model.objective.value(values))
 
     @staticmethod
     def _model(engine: z3.Optimize | z3.Solver) -> z3.ModelRef | None:

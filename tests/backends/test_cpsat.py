@@ -350,14 +350,14 @@ def test_export_of_a_declined_model_says_why(tmp_path: Path) -> None:
 def test_cp_sat_statuses_map_to_ours() -> None:
     m = Model()
     m.binary("b")
-    lowering = CPSAT.lower(m, optimise=True)
+    lowering, any_plan = CPSAT.lower(m, optimise=True), CPSAT.lower(m, optimise=False)
     solver, _ = CPSAT.run(lowering, time_limit=None)
-    assert CPSAT.read_back(lowering, solver, cp_model.MODEL_INVALID, True).status is Status.ERROR
-    unknown = CPSAT.read_back(lowering, solver, cp_model.UNKNOWN, True)
+    assert CPSAT.read_back(lowering, (solver, cp_model.MODEL_INVALID)).status is Status.ERROR
+    unknown = CPSAT.read_back(lowering, (solver, cp_model.UNKNOWN))
     assert unknown.status is Status.UNKNOWN and unknown.message
-    assert CPSAT.read_back(lowering, solver, cp_model.FEASIBLE, True).status is Status.FEASIBLE
-    assert CPSAT.read_back(lowering, solver, cp_model.OPTIMAL, False).status is Status.FEASIBLE  # none was asked for
-    assert CPSAT.read_back(lowering, solver, cp_model.OPTIMAL, True).status is Status.OPTIMAL
+    assert CPSAT.read_back(lowering, (solver, cp_model.FEASIBLE)).status is Status.FEASIBLE
+    assert CPSAT.read_back(any_plan, (solver, cp_model.OPTIMAL)).status is Status.FEASIBLE  # none was asked for
+    assert CPSAT.read_back(lowering, (solver, cp_model.OPTIMAL)).status is Status.OPTIMAL
 
 
 def test_registry_knows_cpsat_without_importing_ortools_early() -> None:
