@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from ..backends import Result, Status
@@ -60,18 +61,26 @@ class HorizonSolver:
     """Attempts at single horizons, sharing the mission, the prior knowledge and the back end."""
 
     def __init__(
-        self, mission: ast.Mission, world: World, request: Request, kinds: tuple[Objective, ...], prior: Prior, solving: Solving
+        self,
+        mission: ast.Mission,
+        world: World,
+        request: Request,
+        kinds: tuple[Objective, ...],
+        prior: Prior,
+        solving: Solving,
+        *,
+        prefix: Sequence[Waypoint] = (),
+        at_least: int = 0,
+        ceiling: Ceiling | None = None,
     ):
+        """``prefix``: waypoints every plan must begin with (a fallback continues its plan from the approach
+        instant); ``at_least``: the search goes on at least up to this horizon (where a plan that crosses no
+        door exists); ``ceiling``: the chance no plan exceeds, when the chance is asked for."""
         self.mission, self.world, self.request, self.kinds = mission, world, request, kinds
         self.prior, self.solving = prior, solving
+        self.prefix, self.at_least, self.ceiling = list(prefix), at_least, ceiling
         self.chance = request.wants_chance()
-        self.ceiling: Ceiling | None = None
-        """The chance no plan exceeds, when the chance is asked for (set by the planner)."""
         """The model carries the chance of success (planning/planner.py leaves the first plan as a start only)."""
-        self.prefix: list[Waypoint] = []
-        """Waypoints every plan must begin with (a fallback continues its plan from the approach instant)."""
-        self.at_least = 0
-        """The search goes on at least up to this horizon (where a plan that crosses no door exists)."""
         self.build_ms = 0.0
         self.last: Attempt | None = None
         """The attempt solved last (the bench reports its model's size)."""

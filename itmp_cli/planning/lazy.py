@@ -1,54 +1,23 @@
-"""Calling the back end: the clock, the time limit, and the lazy rounds of obstacles."""
+"""Calling the back end: the solver of the run (chosen by ``auto`` or by the user) under the run's
+clock, and the lazy rounds of obstacles."""
 
 from __future__ import annotations
 
-import contextlib
-import signal
-import threading
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import replace
 
 from ..backends import AUTO, AUTO_CHOICES, Backend, Result, Status, choose, get_backend
 from ..errors import SolverError
 from ..model.core import Model
 from ..model.encoder import Encoding
+from .clock import Clock
 
 FALLBACK = AUTO_CHOICES[-1]
 """What ``auto`` turns to when its choice fails on a model: HiGHS, which takes every model."""
 
 
-@contextlib.contextmanager
-def interrupted_at(deadline: float | None, message: str) -> Iterator[None]:
-    """Stop the Python work inside at ``deadline`` (a ``time.monotonic()`` reading) with SolverError.
-
-    For the exact geometry, which runs in Python and polls no clock: a timer signal interrupts it.
-    Only in the main thread, where signals are delivered; elsewhere the work runs to its end.
-    """
-    if deadline is None or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    class Expired(BaseException):
-        """Not an Exception, so no ``except Exception`` on the way can swallow it."""
-
-    def expire(signum, frame):
-        raise Expired()
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 0.001))
-    try:
-        yield
-        signal.setitimer(signal.ITIMER_REAL, 0)  # inside the try: an alarm just before it is still caught
-    except Expired:
-        raise SolverError(message) from None
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 class Solving:
-    """The back end of a planning run, with the deadline every solve shares and the time spent.
+    """The back end of a planning run, with the run's clock (whose deadline every solve shares) and the time spent.
 
     The back end's library is loaded at the first solve: a plan the geometry settles never loads it.
     With ``auto``, each model gets the solver ``backends.choose`` names for it (the same for every
@@ -56,14 +25,13 @@ class Solving:
     """
 
     def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None], started: float | None = None):
+        """``started``: the ``time.monotonic()`` reading the time limit counts from (default: now)."""
         self.chosen_by = "auto" if solver == AUTO else "user"
         self.solver = "none" if solver == AUTO else solver
         """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
         self._backend: Backend | None = None
         self.progress = progress
-        self.started = time.monotonic() if started is None else started
-        """When the run's clock started (``time.monotonic()``): the command line starts it before loading."""
-        self.deadline = None if time_limit is None else self.started + time_limit
+        self.clock = Clock(time_limit, started)
         self.solve_ms = 0.0
         self.used = False
         """Whether the back end was called at all (exact geometry can settle a plan without it)."""
@@ -86,18 +54,6 @@ class Solving:
             self.solver, self._backend = name, get_backend(name)
         return self.backend
 
-    def elapsed(self) -> float:
-        """Seconds since the run started (the geometry included)."""
-        return time.monotonic() - self.started
-
-    def out_of_time(self) -> bool:
-        return self.deadline is not None and time.monotonic() >= self.deadline
-
-    def remaining(self) -> float | None:
-        if self.deadline is None:
-            return None
-        return max(self.deadline - time.monotonic(), 0.01)
-
     def solve(self, encoding: Encoding, optimise: bool) -> Result:
         """Solve; while the plan runs into obstacles not yet in the model, add them and solve again.
 
@@ -108,7 +64,7 @@ class Solving:
         self.used = True
         while True:
             backend = self.backend_for(encoding.model)
-            result = backend.solve(encoding.model, time_limit=self.remaining(), optimise=optimise)
+            result = backend.solve(encoding.model, time_limit=self.clock.remaining(), optimise=optimise)
             self.solve_ms += result.solve_ms
             solve_ms += result.solve_ms
             if result.status is Status.ERROR and self.chosen_by == "auto" and backend.name != FALLBACK:

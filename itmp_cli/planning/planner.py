@@ -21,7 +21,7 @@ from ..plan import Objective, Plan, Waypoint
 from ..spec import ast
 from ..world import World
 from .attempt import Attempt, HorizonSolver, steps
-from .lazy import Solving, interrupted_at
+from .lazy import Solving
 from .prior import CHANCE_TIE, Ceiling, Prior, chance_ceiling, compute_prior, larger_bound, no_plan
 from .request import DEFAULT_MAX_HORIZON, Request, parse_objectives
 from .search import search
@@ -74,7 +74,7 @@ class Planner:
         if self.horizons is None:
             solving = Solving(self.request.solver, self.request.time_limit, self.progress, self.started)
             request = self.request
-            with interrupted_at(solving.deadline, "the time limit ran out in the exact geometry, before any horizon was solved"):
+            with solving.clock.interrupting("the time limit ran out in the exact geometry, before any horizon was solved"):
                 ceiling = self._ceiling()
                 if ceiling is not None and ceiling.chance < CHANCE_TIE and Objective.SUCCESS in self.kinds:
                     # Every plan fails: success is 0 for all, and the remaining objectives decide (docs/semantics.md).
@@ -94,10 +94,17 @@ class Planner:
                 # A fallback continues the plan it replaces: the geometry's first plan starts afresh, so it can be
                 # neither the answer nor a start (the bound, for every plan from the start, still holds).
                 prior = replace(prior, first=None)
-            self.horizons = HorizonSolver(self.mission, self.world, request, self.solved, prior, solving)
-            self.horizons.prefix = self.prefix
-            self.horizons.at_least = 0 if safe is None else steps(safe)
-            self.horizons.ceiling = ceiling
+            self.horizons = HorizonSolver(
+                self.mission,
+                self.world,
+                request,
+                self.solved,
+                prior,
+                solving,
+                prefix=self.prefix,
+                at_least=0 if safe is None else steps(safe),
+                ceiling=ceiling,
+            )
         return self.horizons
 
     def _ceiling(self) -> Ceiling | None:

@@ -42,6 +42,11 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         _report(horizons, found, None)
         _raise_for(horizons, found.result, fixed, fixed=True)
         return Outcome(found)
+    return _raised(horizons, max_horizon)
+
+
+def _raised(horizons: HorizonSolver, max_horizon: int) -> Outcome:
+    """The search over horizons (``search`` without a fixed horizon)."""
     formula = horizons.mission.formula
     reach = temporal_reach(formula)
     capped = reach is not None and reach <= max_horizon
@@ -49,26 +54,13 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
     wait = max(1, patience(formula))
     if capped:
         horizons.solving.progress(f"the mission looks no further than instant {reach}: no larger horizon can do better")
-    first = horizons.prior.first
     best: Attempt | None = None
     cut_short = None
-    lowest = max(1, len(horizons.prefix))
-    if first is not None and steps(first) <= last and not horizons.chance:
-        # A plan exists at the first plan's horizon, and padding with Stay steps never makes a
-        # length or a waypoint count worse: start there (for Manhattan it is globally optimal).
-        lowest = steps(first)
-        bound = "" if horizons.prior.bound is None else f"; lower bound {format_number(horizons.prior.bound)}"
-        robots = first.values() if isinstance(first, dict) else [first]
-        length = sum(manhattan_length(waypoints) for waypoints in robots)
-        horizons.solving.progress(
-            f"exact geometry: a checked plan of {lowest} steps, length {format_number(round(length, 3))}, "
-            f"where the search starts{bound}"
-        )
     ran_out = False
     answered: set[int] = set()  # horizons whose answer is proven: their optimum, nothing better, or no plan
     told = False
-    for horizon in range(lowest, last + 1):
-        if best is not None and horizons.solving.out_of_time():
+    for horizon in range(_lowest(horizons, last), last + 1):
+        if best is not None and horizons.solving.clock.out_of_time():
             cut_short = horizon  # no time left to ask this horizon for a better plan
             break
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
@@ -84,15 +76,10 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
                 break
             _raise_for(horizons, current.result, horizon, fixed=False)
         if best is not None and (status is Status.CUTOFF or not improves(current.scores, best.scores)):
-            if status is Status.FEASIBLE and horizons.solving.deadline is not None:  # a limit left this horizon unproven
+            if status is Status.FEASIBLE and horizons.solving.clock.deadline is not None:  # a limit left this horizon unproven
                 cut_short = horizon
                 break
-            # A plan above the geometric bound may be a detour standing in for a shorter one that needs more
-            # steps (a wall with a gap to thread), and the likeliest door may be farther off: one horizon more
-            # before giving up. (Not where nothing is known: a larger horizon is dearer, and could be hopeless.)
-            above_bound = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
-            gap = above_bound or Objective.SUCCESS in horizons.kinds
-            if not capped and horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least:
+            if not capped and _patience_spent(horizons, best, horizon, wait):
                 if not horizons.below_ceiling(best):
                     break
                 if not told:  # the likeliest plan may need more steps (a far door): patience is no reason to stop
@@ -103,15 +90,7 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
                     )
             continue
         best = current
-        if horizons.kinds == (Objective.FEASIBLE,):
-            break
-        if horizons.meets_bound(current.result):
-            horizons.solving.progress(
-                f"the plan meets the lower bound {format_number(horizons.prior.bound)}: no horizon does better"
-            )
-            break
-        if horizons.meets_ceiling(current):
-            horizons.solving.progress(f"the plan is as likely as any can be ({horizons.ceiling.because}): no horizon does better")
+        if _unbeatable(horizons, current):
             break
     else:
         ran_out = best is not None and not capped
@@ -119,6 +98,50 @@ def search(horizons: HorizonSolver, fixed: int | None, max_horizon: int) -> Outc
         _raise_for(horizons, Result(Status.INFEASIBLE), last, fixed=False, capped=capped)
     covered = capped and cut_short is None and answered >= set(range(1, last + 1))
     return Outcome(best, cut_short, ran_out, global_=covered)
+
+
+def _lowest(horizons: HorizonSolver, last: int) -> int:
+    """The horizon the search starts at: the first plan's, where the geometry has one and no chance is asked for.
+
+    A plan exists at the first plan's horizon, and padding with Stay steps never makes a length or a
+    waypoint count worse: start there (for Manhattan it is globally optimal).
+    """
+    first = horizons.prior.first
+    if first is None or steps(first) > last or horizons.chance:
+        return max(1, len(horizons.prefix))
+    lowest = steps(first)
+    bound = "" if horizons.prior.bound is None else f"; lower bound {format_number(horizons.prior.bound)}"
+    robots = first.values() if isinstance(first, dict) else [first]
+    length = sum(manhattan_length(waypoints) for waypoints in robots)
+    horizons.solving.progress(
+        f"exact geometry: a checked plan of {lowest} steps, length {format_number(round(length, 3))}, where the search starts{bound}"
+    )
+    return lowest
+
+
+def _patience_spent(horizons: HorizonSolver, best: Attempt, horizon: int, wait: int) -> bool:
+    """Whether the horizons since the best plan are as many as the formula's patience allows.
+
+    A plan above the geometric bound may be a detour standing in for a shorter one that needs more
+    steps (a wall with a gap to thread), and the likeliest door may be farther off: one horizon more
+    before giving up. (Not where nothing is known: a larger horizon is dearer, and could be hopeless.)
+    """
+    above_bound = horizons.prior.bound is not None and not horizons.meets_bound(best.result)
+    gap = above_bound or Objective.SUCCESS in horizons.kinds
+    return horizon - best.encoding.K >= wait + gap and horizon >= horizons.at_least
+
+
+def _unbeatable(horizons: HorizonSolver, current: Attempt) -> bool:
+    """No horizon holds a better plan than ``current``: any plan was asked for, or it meets the bound or the ceiling."""
+    if horizons.kinds == (Objective.FEASIBLE,):
+        return True
+    if horizons.meets_bound(current.result):
+        horizons.solving.progress(f"the plan meets the lower bound {format_number(horizons.prior.bound)}: no horizon does better")
+        return True
+    if horizons.meets_ceiling(current):
+        horizons.solving.progress(f"the plan is as likely as any can be ({horizons.ceiling.because}): no horizon does better")
+        return True
+    return False
 
 
 def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> None:
@@ -132,7 +155,7 @@ def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> 
         parts.append(f"best so far {format_number(round(best.scores[0], 6))}")
     if horizons.prior.bound is not None and (result.status.has_plan or best is not None):  # beside a value it bounds
         parts.append(f"bound {format_number(horizons.prior.bound)}")
-    parts.append(f"{horizons.solving.elapsed():.2f} s")
+    parts.append(f"{horizons.solving.clock.elapsed():.2f} s")
     horizons.solving.progress(", ".join(parts))
 
 
