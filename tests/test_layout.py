@@ -84,7 +84,7 @@ def test_import_rule(scope: str, forbidden: tuple[str, ...], why: str) -> None:
     broken = sorted(
         f"{module} imports {name}"
         for module, names in MODULES.items()
-        if _under(module, scope) and module != "itmp_cli.cli"
+        if _under(module, scope) and not _under(module, "itmp_cli.cli")
         for name in names
         if any(_under(name, f) for f in forbidden)
     )
@@ -95,11 +95,11 @@ def test_only_the_command_line_and_the_bench_import_batch() -> None:
     users = sorted(
         m for m, names in MODULES.items() if not _under(m, "itmp_cli.batch") and any(_under(n, "itmp_cli.batch") for n in names)
     )
-    assert users == ["itmp_cli.bench.harness", "itmp_cli.cli"]  # the bench's runs are jobs of the batch runner
+    assert users == ["itmp_cli.bench.harness", "itmp_cli.cli.runs"]  # the bench's runs are jobs of the batch runner
 
 
 def test_the_rules_see_the_imports_they_are_about() -> None:
     # A rule over an empty set proves nothing: the reader must find known imports.
     assert "itmp_cli.oracle.geometry" in MODULES["itmp_cli.model.obstacles"]
     assert "itmp_cli.check.verify" in MODULES["itmp_cli.planning.planner"]
-    assert "itmp_cli.bench.harness" in MODULES["itmp_cli.cli"]  # a function-level import
+    assert "itmp_cli.bench.harness" in MODULES["itmp_cli.cli.runs"]  # a function-level import

@@ -1,9 +1,12 @@
-"""A mission planned from the texts of its two files, for callers that plan many (``itmp batch``):
-the steps ``itmp plan`` takes between reading the files and printing, with no printing."""
+"""The one plan pipeline: a mission and its world in, bound and checked; planned; the plan checked;
+the warnings. ``itmp plan`` calls it with the files it read, ``itmp batch`` (``plan_texts``) with the
+texts of a manifest's task; it prints nothing."""
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..plan import Plan
@@ -35,22 +38,55 @@ def checked_request(options: dict[str, Any]) -> Request:
     return request
 
 
+@dataclass(frozen=True)
+class Planned:
+    """A planned mission: the planner (for the printed plan's model, its search), the checked plan, and
+    what the plan's status alone does not say (``plan_warnings``)."""
+
+    planner: Planner
+    plan: Plan
+    warnings: list[str]
+
+
+def plan_mission(
+    mission: ast.Mission,
+    world: World,
+    request: Request,
+    warn: Callable[[str], None],
+    progress: Callable[[str], None] | None = None,
+    started: float | None = None,
+) -> Planned:
+    """Bind and check the mission (``check_mission``; its warnings go to ``warn`` at once, before the
+    planning, which may end without a plan), then plan; ``Planner.plan`` has the independent checker
+    judge the plan. The time limit counts from ``started`` (default: now)."""
+    from .planner import Planner
+
+    mission, warnings = check_mission(mission, world)
+    for warning in warnings:
+        warn(warning)
+    planner = Planner(mission, world, request, progress, started=started)
+    plan = planner.plan()
+    return Planned(planner, plan, plan_warnings(planner, plan, request))
+
+
+def load_texts(spec_text: str, spec_path: str, world_text: str, world_path: str) -> tuple[ast.Mission, World]:
+    """The mission and the world parsed from their files' texts (``spec_path``, ``world_path``: how messages name them)."""
+    from ..spec import parse_formula
+    from ..world import parse_world
+
+    return ast.Mission(parse_formula(spec_text, spec_path), spec_path, spec_text), parse_world(world_text, world_path)
+
+
 def plan_texts(
     spec_text: str, spec_path: str, world_text: str, world_path: str, request: Request, started: float | None = None
 ) -> tuple[Plan, list[str]]:
-    """Parse, check and plan; the plan and the warnings. The time limit counts from ``started``
-    (default: now), so parsing is part of it, as in ``itmp plan``."""
-    from ..spec import parse_formula
-    from ..world import parse_world
-    from .planner import Planner
-
+    """Parse and plan (``plan_mission``); the plan and every warning. The time limit counts from
+    ``started`` (default: now), so parsing is part of it, as in ``itmp plan``."""
     started = time.monotonic() if started is None else started
-    mission = ast.Mission(parse_formula(spec_text, spec_path), spec_path, spec_text)
-    world = parse_world(world_text, world_path)
-    mission, warnings = check_mission(mission, world)
-    planner = Planner(mission, world, request, started=started)
-    plan = planner.plan()
-    return plan, [*warnings, *plan_warnings(planner, plan, request)]
+    mission, world = load_texts(spec_text, spec_path, world_text, world_path)
+    warnings: list[str] = []
+    planned = plan_mission(mission, world, request, warnings.append, started=started)
+    return planned.plan, [*warnings, *planned.warnings]
 
 
 def plan_warnings(planner: Planner, plan: Plan, request: Request) -> list[str]:

@@ -1,0 +1,72 @@
+"""The commands' inputs: the mission and the world from files or standard input, and a plan file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..errors import InputError, VerificationError
+from .terminal import say
+
+if TYPE_CHECKING:
+    from ..spec import ast
+    from ..world import World
+
+
+def read_inputs(spec: Path, world_path: Path | None, margin: float | None = None) -> tuple[ast.Mission, World | None]:
+    """The mission and the world (with ``--margin`` applied) as their files say, not yet bound to each other;
+    either may be standard input (``-``), not both."""
+    from ..io_util import STDIN
+    from ..spec import load_formula
+    from ..world import load_world
+
+    if str(spec) == STDIN and world_path is not None and str(world_path) == STDIN:
+        raise InputError("only one of SPEC and WORLD can be '-' (standard input): give the other as a file")
+    mission = load_formula(spec)
+    if world_path is None:
+        return mission, None
+    world = load_world(world_path)
+    return mission, world if margin is None else world.with_margin(margin)
+
+
+def load(
+    spec: Path, world_path: Path | None, quiet: bool, foresee: bool = False, margin: float | None = None
+) -> tuple[ast.Mission, World | None]:
+    """``read_inputs``, the mission bound to the world (every name it uses checked), its warnings said unless
+    ``quiet``; ``foresee`` also warns of what cannot hold in the world (``itmp plan`` says it as the reasons
+    of its "no plan").
+
+    For the commands that do not plan (check, verify, simulate): ``itmp plan`` binds through planning/run.py,
+    which these must not load.
+    """
+    from ..check.diagnose import resolved, warnings_for
+
+    mission, world = read_inputs(spec, world_path, margin)
+    if world is not None:
+        mission = resolved(mission, world)
+    if not quiet:
+        for warning in warnings_for(mission, world, foresee):
+            say(f"warning: {warning}")
+    return mission, world
+
+
+def valid_plan(plan_file: Path, mission: ast.Mission, world: World, one_robot: bool = False) -> dict:
+    """The plan file's JSON object (with ``one_robot``, one with a list of waypoints), judged by the
+    independent checker (VerificationError, exit 4, if invalid)."""
+    from ..check.verify import verify_plan
+
+    try:
+        data = json.loads(plan_file.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
+    if one_robot and not isinstance(data.get("waypoints"), list):
+        raise InputError(f"{plan_file}: a one-robot plan as written by 'itmp plan --format json' is needed")
+    violations = verify_plan(mission.formula, world, data)
+    if violations:
+        raise VerificationError(f"{plan_file}: the plan is invalid", [str(v) for v in violations])
+    return data
