@@ -72,7 +72,7 @@ def configure(
 ) -> Config:
     """Merge explicit choices over a preset; names are checked here, before any run starts."""
     from ..backends import get_backend, solver_name
-    from ..model.encoder import FORMULATIONS
+    from ..plan import FORMULATIONS
     from .scenarios import FAMILIES, generate
 
     preset = PRESETS[preset_name]

@@ -251,7 +251,7 @@ class _ToAst(Transformer_NonRecursive):
         return -self._integer(token)
 
     def _object(self, token) -> int | str:
-        """An object's id, or its name (resolved against the world: check/diagnose.py, name_objects)."""
+        """An object's id, or its name (resolved against the world: binding.py, name_objects)."""
         return self._integer(token) if getattr(token, "type", None) == "INT" else str(token)
 
     def _integer(self, token) -> int:
