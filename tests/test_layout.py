@@ -100,6 +100,6 @@ def test_only_the_command_line_and_the_bench_import_batch() -> None:
 
 def test_the_rules_see_the_imports_they_are_about() -> None:
     # A rule over an empty set proves nothing: the reader must find known imports.
-    assert "itmp_cli.oracle.geometry" in MODULES["itmp_cli.model.obstacles"]
+    assert "itmp_cli.model.siderule" in MODULES["itmp_cli.model.obstacles"]
     assert "itmp_cli.check.verify" in MODULES["itmp_cli.planning.planner"]
     assert "itmp_cli.bench.harness" in MODULES["itmp_cli.cli"]  # a function-level import

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import itertools
 
-from ..oracle.geometry import side_rule_holds
 from ..world import ConvexPolygon, Rect, World
 from .auxiliaries import Auxiliaries
 from .cargo import grown_at, growth
 from .core import Constraint, LinExpr, Literal, Model, Var, ge, le
 from .dynamics import Fleet, State
+from .siderule import side_rule_holds
 
 
 def one_side(

@@ -10,7 +10,7 @@ from ..backends import Result, Status
 from ..model.core import LinExpr, ge, le
 from ..model.encoder import Encoding
 from ..model.readback import Traces
-from ..oracle.geometry import side_rule_holds
+from ..model.siderule import side_rule_holds
 from ..plan import HANDLING, Objective, Primitive, Waypoint
 from ..spec import ast
 from ..world import Rect, World

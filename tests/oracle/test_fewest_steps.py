@@ -1,4 +1,4 @@
-"""Fewest steps among the shortest paths (``_HananGrid.fewest_steps``, ``fewest_step_chain``).
+"""Fewest steps among the shortest paths (``steps.fewest_steps``, ``fewest_step_chain``).
 
 Checked against a brute force that knows nothing of the Hanan grid: on integer worlds, every point of
 the unit grid may end a step, a step is any pair of points whose segment keeps the side rule of every
@@ -15,7 +15,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from itmp_cli.oracle.geometry import Pt, _HananGrid, fewest_step_chain, manhattan_shortest_path, side_rule_holds
+from itmp_cli.model.siderule import side_rule_holds
+from itmp_cli.oracle.geometry import Pt, fewest_step_chain, manhattan_shortest_path
+from itmp_cli.oracle.hanan import HananGrid
+from itmp_cli.oracle.steps import fewest_steps
 from itmp_cli.world import Interval, Rect
 
 SIZE = 12
@@ -89,17 +92,17 @@ def test_fewest_bends_cut_greedily_is_not_fewest_steps() -> None:
     workspace = box(0, 20, 0, 20)
     bends = manhattan_shortest_path((4, 0), (11, 7), workspace, obstacles)
     assert bends is not None and bends.points == ((4, 0), (10, 0), (10, 7), (11, 7))
-    found = _HananGrid([(4.0, 0.0), (11.0, 7.0)], workspace, obstacles).fewest_steps({(4.0, 0.0): (0.0, 0)}, [(11.0, 7.0)])
+    found = fewest_steps(HananGrid([(4.0, 0.0), (11.0, 7.0)], workspace, obstacles), {(4.0, 0.0): (0.0, 0)}, [(11.0, 7.0)])
     length, steps, points = found[(11.0, 7.0)]
     assert (length, steps) == (14.0, 2)
     assert_steps_realise(points, (4.0, 0.0), (11.0, 7.0), 14.0, 2, obstacles)
 
 
 def test_an_open_room_is_one_step_and_a_wall_costs_two() -> None:
-    grid = _HananGrid([(1.0, 1.0), (9.0, 8.0)], WORKSPACE, [])
-    assert grid.fewest_steps({(1.0, 1.0): (0.0, 0)}, [(9.0, 8.0)])[(9.0, 8.0)][:2] == (15.0, 1)
+    grid = HananGrid([(1.0, 1.0), (9.0, 8.0)], WORKSPACE, [])
+    assert fewest_steps(grid, {(1.0, 1.0): (0.0, 0)}, [(9.0, 8.0)])[(9.0, 8.0)][:2] == (15.0, 1)
     wall = [box(4, 6, -1, 10)]  # from below the floor up to y = 10
-    found = _HananGrid([(1.0, 1.0), (9.0, 1.0)], WORKSPACE, wall).fewest_steps({(1.0, 1.0): (0.0, 0)}, [(9.0, 1.0)])
+    found = fewest_steps(HananGrid([(1.0, 1.0), (9.0, 1.0)], WORKSPACE, wall), {(1.0, 1.0): (0.0, 0)}, [(9.0, 1.0)])
     length, steps, points = found[(9.0, 1.0)]
     assert (length, steps) == (8.0 + 2 * 9.0, 3)  # up to y = 10, across, down: no box of two steps clears the wall
     assert_steps_realise(points, (1.0, 1.0), (9.0, 1.0), length, steps, wall)
@@ -108,18 +111,18 @@ def test_an_open_room_is_one_step_and_a_wall_costs_two() -> None:
 def test_sources_carry_their_cost_and_steps() -> None:
     # Two sources at equal cost to the target: the one with fewer steps so far wins; a cheaper one
     # with more steps wins over both, since cost comes first.
-    grid = _HananGrid([(0.0, 0.0), (0.0, 10.0), (5.0, 5.0), (10.0, 10.0)], box(0, 10, 0, 10), [])
+    grid = HananGrid([(0.0, 0.0), (0.0, 10.0), (5.0, 5.0), (10.0, 10.0)], box(0, 10, 0, 10), [])
     target = [(10.0, 10.0)]
-    found = grid.fewest_steps({(0.0, 0.0): (0.0, 4), (0.0, 10.0): (10.0, 1)}, target)
+    found = fewest_steps(grid, {(0.0, 0.0): (0.0, 4), (0.0, 10.0): (10.0, 1)}, target)
     assert found[(10.0, 10.0)][:2] == (20.0, 2) and found[(10.0, 10.0)][2][0] == (0.0, 10.0)
-    found = grid.fewest_steps({(0.0, 0.0): (0.0, 4), (0.0, 10.0): (10.0, 1), (5.0, 5.0): (9.0, 7)}, target)
+    found = fewest_steps(grid, {(0.0, 0.0): (0.0, 4), (0.0, 10.0): (10.0, 1), (5.0, 5.0): (9.0, 7)}, target)
     assert found[(10.0, 10.0)][:2] == (19.0, 8)
 
 
 def test_unreachable_and_enclosed_targets_are_left_out() -> None:
     ring = [box(2, 8, 2, 3), box(2, 8, 7, 8), box(2, 3, 2, 8), box(7, 8, 2, 8)]
-    grid = _HananGrid([(0.0, 0.0), (5.0, 5.0)], WORKSPACE, ring)
-    assert grid.fewest_steps({(0.0, 0.0): (0.0, 0)}, [(5.0, 5.0)]) == {}
+    grid = HananGrid([(0.0, 0.0), (5.0, 5.0)], WORKSPACE, ring)
+    assert fewest_steps(grid, {(0.0, 0.0): (0.0, 0)}, [(5.0, 5.0)]) == {}
     assert fewest_step_chain((0, 0), [[(5, 5)]], WORKSPACE, ring, [0], lambda *_: 1) is None
 
 
@@ -132,7 +135,7 @@ def test_fewest_steps_equal_the_unit_grid_brute_force(world: tuple[list[Rect], t
     obstacles, start, goal = world
     expected = brute_leg(start, goal, obstacles)
     s, g = (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))
-    found = _HananGrid([s, g], WORKSPACE, obstacles).fewest_steps({s: (0.0, 0)}, [g])
+    found = fewest_steps(HananGrid([s, g], WORKSPACE, obstacles), {s: (0.0, 0)}, [g])
     if expected is None:
         assert found == {}
         return

@@ -18,7 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from itmp_cli.bench import scenarios
-from itmp_cli.oracle.geometry import _Blocked, _HananGrid, fewest_step_chain, manhattan_shortest_path
+from itmp_cli.oracle.geometry import fewest_step_chain, manhattan_shortest_path
+from itmp_cli.oracle.hanan import HananGrid, _Blocked
 from itmp_cli.world import Interval, Rect, World
 
 MB = 1 << 20
@@ -41,7 +42,7 @@ def _traced_peak(work) -> tuple[object, int]:
 
 def test_the_grid_of_a_huge_world_costs_its_obstacles_not_its_area(sprawl) -> None:
     workspace, obstacles = sprawl
-    grid, peak = _traced_peak(lambda: _HananGrid([scenarios.SPRAWL_START, scenarios.SPRAWL_GOAL], workspace, obstacles))
+    grid, peak = _traced_peak(lambda: HananGrid([scenarios.SPRAWL_START, scenarios.SPRAWL_GOAL], workspace, obstacles))
     assert len(grid.xs) > 6000 and len(grid.ys) > 6000  # about 4·10^7 nodes
     assert peak < 40 * MB  # a mark per node would be hundreds of MB
 
@@ -143,7 +144,7 @@ _boxes = st.lists(
 @given(_boxes)
 def test_an_edge_or_a_cell_is_blocked_iff_its_middle_is_inside_an_obstacle(obstacles: list[Rect]) -> None:
     workspace = Rect(x=Interval(lo=0, hi=10), y=Interval(lo=0, hi=10))
-    grid = _HananGrid([(0.0, 0.0)], workspace, obstacles)
+    grid = HananGrid([(0.0, 0.0)], workspace, obstacles)
     xs, ys = grid.xs, grid.ys
 
     def inside(x: float, y: float) -> bool:
@@ -151,10 +152,10 @@ def test_an_edge_or_a_cell_is_blocked_iff_its_middle_is_inside_an_obstacle(obsta
 
     for j, y in enumerate(ys):
         for i in range(len(xs) - 1):
-            assert grid._rows.is_open(j, i) == (not inside((xs[i] + xs[i + 1]) / 2, y))
+            assert grid.rows.is_open(j, i) == (not inside((xs[i] + xs[i + 1]) / 2, y))
     for i, x in enumerate(xs):
         for j in range(len(ys) - 1):
-            assert grid._columns.is_open(i, j) == (not inside(x, (ys[j] + ys[j + 1]) / 2))
+            assert grid.columns.is_open(i, j) == (not inside(x, (ys[j] + ys[j + 1]) / 2))
     for i in range(len(xs) - 1):
         for j in range(len(ys) - 1):
-            assert grid._strips.is_open(i, j) == (not inside((xs[i] + xs[i + 1]) / 2, (ys[j] + ys[j + 1]) / 2))
+            assert grid.strips.is_open(i, j) == (not inside((xs[i] + xs[i + 1]) / 2, (ys[j] + ys[j + 1]) / 2))

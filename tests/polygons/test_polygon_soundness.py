@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from itmp_cli.check.polygons import overlaps_interior, swept_square
 from itmp_cli.check.verify import TOLERANCE
-from itmp_cli.oracle.geometry import side_rule_holds
+from itmp_cli.model.siderule import side_rule_holds
 from itmp_cli.world import ConvexPolygon, convex_hull
 
 coordinate = st.integers(-20, 20)
