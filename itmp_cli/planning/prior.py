@@ -54,7 +54,7 @@ def compute_prior(
     """
     started = time.perf_counter()
     if len(world.robots) > 1:  # missions of tasks: a path-cover assignment and a job split (oracle/fleet.py)
-        from ..oracle.fleet import allocation
+        from ..oracle.allocation import allocation
 
         found = allocation(mission, world) if formulation != "slides" and kinds != (Objective.FEASIBLE,) else None
         bound = found.bound if found is not None and kinds[0] == Objective.MANHATTAN else None

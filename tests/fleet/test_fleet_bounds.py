@@ -9,8 +9,9 @@ import pytest
 
 from itmp_cli.bench.scenarios import generate
 from itmp_cli.check.verify import verify_plan
-from itmp_cli.oracle.fleet import allocation, grid_distances
+from itmp_cli.oracle.allocation import allocation
 from itmp_cli.oracle.geometry import distance_table
+from itmp_cli.oracle.legs import grid_distances
 from itmp_cli.planning.attempt import HorizonSolver
 from itmp_cli.planning.lazy import Solving
 from itmp_cli.planning.planner import Planner
