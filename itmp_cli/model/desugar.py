@@ -70,7 +70,15 @@ def _all(parts: list[ast.Formula]) -> ast.Formula:
 def desugar(f: ast.Formula, world: World) -> ast.Formula:
     """Rewrite to the core language: tasks and places become steps and relations, chains become F. An
     unqualified task becomes "some robot does it", unqualified GoHome "every robot goes home now"."""
-    d = lambda g: desugar(g, world)  # noqa: E731
+    if isinstance(f, ast.Task):
+        return _task(f, world)
+    if isinstance(f, (*ast.STATE_ATOMS, ast.Relation)):
+        return _state(f, world)
+    return _connective(f, world)
+
+
+def _task(f: ast.Task, world: World) -> ast.Formula:
+    """A task: the step that completes it, by one of the robots that may do it, where it must end."""
     match f:
         case ast.PickUp(obj):
             return _any([StepIs(Primitive.PICKUP, obj, _key(world, r)) for r in _doers(f, world)])
@@ -94,6 +102,12 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
                 for k in [_key(world, r)]
             ]
             return _all(go)
+    return f
+
+
+def _state(f: ast.Formula, world: World) -> ast.Formula:
+    """A state atom or a relation: relations over the robot's (or an object's) coordinates."""
+    match f:
         case ast.At(target):
             r = _one(f, world)
             return _at("x", "y", None, world.point(ast.place(target), r), _key(world, r))
@@ -122,6 +136,13 @@ def desugar(f: ast.Formula, world: World) -> ast.Formula:
                 ast.And(_rel("x", None, ">=", r.x.lo, robot=k), _rel("x", None, "<=", r.x.hi, robot=k)),
                 ast.And(_rel("y", None, ">=", r.y.lo, robot=k), _rel("y", None, "<=", r.y.hi, robot=k)),
             )
+    return f
+
+
+def _connective(f: ast.Formula, world: World) -> ast.Formula:
+    """A connective: its operands rewritten; chains, implications and equivalences in core terms."""
+    d = lambda g: desugar(g, world)  # noqa: E731
+    match f:
         case ast.Until(left, right, None) if isinstance(left, ast.Task):
             return ast.Eventually(ast.And(d(left), ast.Next(ast.Eventually(d(right)))))
         case ast.Until(left, right, bound) if isinstance(left, ast.Task):

@@ -117,69 +117,85 @@ class Fleet:
         """Objects lie still unless carried; a carried one is in front of its robot; a pick-up needs the robot
         posed in front of the object, facing it from an allowed heading, and nobody else holding it; one load
         per robot, one robot per object."""
-        m, w, K = self.model, self.world, self.K
-        ws = w.workspace
+        m, K = self.model, self.K
         for st in self.robots:
             st.carry = {j: [m.binary(f"{st.prefix}carry_{j}_{k}") for k in range(K + 1)] for j in self.objects}
-        single = len(self.robots) == 1
         for j in self.objects:
-            o = w.object(j)
-            # a carried object lies this far ahead of a pose in the workspace
-            c = max(r.size for r in w.robots) / 2 + (o.size or 0.0) / 2
-            px, py = o.position
-            self.ox[j] = [m.var(f"obj_{j}_x_{k}", min(ws.x.lo - c, px), max(ws.x.hi + c, px)) for k in range(K + 1)]
-            self.oy[j] = [m.var(f"obj_{j}_y_{k}", min(ws.y.lo - c, py), max(ws.y.hi + c, py)) for k in range(K + 1)]
-            for st in self.robots:
-                st.ox, st.oy = self.ox, self.oy
-            m.add(eq(self.ox[j][0], px))
-            m.add(eq(self.oy[j][0], py))
-            for st in self.robots:
-                m.add(eq(st.carry[j][0], 0))
+            self._object_variables(j)
             if j not in self.carriable:  # never picked up: never carried, it lies where it lies
-                for k in range(1, K + 1):
-                    m.add(eq(self.ox[j][k], px))
-                    m.add(eq(self.oy[j][k], py))
-                    for st in self.robots:
-                        m.add(eq(st.carry[j][k], 0))
+                self._lying_still(j)
                 continue
-            forbidden = [i for i, t in enumerate(self.headings) if t not in o.approach]
+            forbidden = [i for i, t in enumerate(self.headings) if t not in self.world.object(j).approach]
             for k in range(K + 1):
                 for st in self.robots:
-                    front_x, front_y = st.front(j, k)
-                    carried = Literal(st.carry[j][k])
-                    m.implies(carried, eq(self.ox[j][k], front_x))
-                    m.implies(carried, eq(self.oy[j][k], front_y))
-                    if k == K:
-                        continue
-                    s = k + 1
-                    pick, drop = st.step[s][step_kind(Primitive.PICKUP, j)], st.step[s][step_kind(Primitive.DROPOFF, j)]
-                    # carrying flow: a pick-up adds j, a drop-off removes it; nothing else changes it
-                    m.add(eq(LinExpr.build([(st.carry[j][s], 1.0), (st.carry[j][k], -1.0), (pick, -1.0), (drop, 1.0)]), 0))
-                    # posed in front of j, facing it from an allowed heading
-                    m.implies(Literal(pick), eq(self.ox[j][k], front_x))
-                    m.implies(Literal(pick), eq(self.oy[j][k], front_y))
-                    if forbidden:
-                        m.add(le(LinExpr.build([(st.h[k][i], 1.0) for i in forbidden] + [(pick, 1.0), (drop, 1.0)]), 1))
-                    # a handover: a robot picks up only what no other robot holds
-                    for other in self.robots:
-                        if other is not st:
-                            m.add(le(LinExpr.build([(pick, 1.0), (other.carry[j][k], 1.0)]), 1))
-                if k == K:
-                    continue
-                s = k + 1
-                if single:
-                    held = Literal(self.robots[0].carry[j][s])
-                else:  # by whom: at most one robot holds it (custody), so the sum is 0 or 1
-                    held = Literal(m.binary(f"held_{j}_{s}"))
-                    self.held[j, s] = held.var
-                    m.add(eq(LinExpr.build([(held.var, 1.0)] + [(st.carry[j][s], -1.0) for st in self.robots]), 0))
-                # an object no robot holds after the step did not move during it
-                m.implies(~held, eq(self.ox[j][s], self.ox[j][k]))
-                m.implies(~held, eq(self.oy[j][s], self.oy[j][k]))
+                    self._handling_rows(st, j, k, forbidden)
+                if k < K:
+                    self._still_unless_held(j, k)
         for st in self.robots:
             for k in range(K + 1):
                 if self.objects:
                     m.add(le(LinExpr.build((st.carry[j][k], 1.0) for j in self.objects), 1))
+
+    def _object_variables(self, j: int) -> None:
+        """Object j's position per instant, bounded by where a carried load can be, starting where it lies."""
+        m, w, K = self.model, self.world, self.K
+        ws, o = w.workspace, w.object(j)
+        c = max(r.size for r in w.robots) / 2 + (o.size or 0.0) / 2  # a carried object lies this far ahead of a pose
+        px, py = o.position
+        self.ox[j] = [m.var(f"obj_{j}_x_{k}", min(ws.x.lo - c, px), max(ws.x.hi + c, px)) for k in range(K + 1)]
+        self.oy[j] = [m.var(f"obj_{j}_y_{k}", min(ws.y.lo - c, py), max(ws.y.hi + c, py)) for k in range(K + 1)]
+        for st in self.robots:
+            st.ox, st.oy = self.ox, self.oy
+        m.add(eq(self.ox[j][0], px))
+        m.add(eq(self.oy[j][0], py))
+        for st in self.robots:
+            m.add(eq(st.carry[j][0], 0))
+
+    def _lying_still(self, j: int) -> None:
+        """An object no plan may pick up: where it lies at every instant, carried by nobody."""
+        m = self.model
+        px, py = self.world.object(j).position
+        for k in range(1, self.K + 1):
+            m.add(eq(self.ox[j][k], px))
+            m.add(eq(self.oy[j][k], py))
+            for st in self.robots:
+                m.add(eq(st.carry[j][k], 0))
+
+    def _handling_rows(self, st: State, j: int, k: int, forbidden: list[int]) -> None:
+        """At instant k: a carried j is in front of robot st; in the step after k, the carrying flow, and a
+        pick-up posed in front of j from an allowed heading, of what no other robot holds."""
+        m = self.model
+        front_x, front_y = st.front(j, k)
+        carried = Literal(st.carry[j][k])
+        m.implies(carried, eq(self.ox[j][k], front_x))
+        m.implies(carried, eq(self.oy[j][k], front_y))
+        if k == self.K:
+            return
+        s = k + 1
+        pick, drop = st.step[s][step_kind(Primitive.PICKUP, j)], st.step[s][step_kind(Primitive.DROPOFF, j)]
+        # carrying flow: a pick-up adds j, a drop-off removes it; nothing else changes it
+        m.add(eq(LinExpr.build([(st.carry[j][s], 1.0), (st.carry[j][k], -1.0), (pick, -1.0), (drop, 1.0)]), 0))
+        # posed in front of j, facing it from an allowed heading
+        m.implies(Literal(pick), eq(self.ox[j][k], front_x))
+        m.implies(Literal(pick), eq(self.oy[j][k], front_y))
+        if forbidden:
+            m.add(le(LinExpr.build([(st.h[k][i], 1.0) for i in forbidden] + [(pick, 1.0), (drop, 1.0)]), 1))
+        # a handover: a robot picks up only what no other robot holds
+        for other in self.robots:
+            if other is not st:
+                m.add(le(LinExpr.build([(pick, 1.0), (other.carry[j][k], 1.0)]), 1))
+
+    def _still_unless_held(self, j: int, k: int) -> None:
+        """An object no robot holds after the step k -> k+1 did not move during it."""
+        m, s = self.model, k + 1
+        if len(self.robots) == 1:
+            held = Literal(self.robots[0].carry[j][s])
+        else:  # by whom: at most one robot holds it (custody), so the sum is 0 or 1
+            held = Literal(m.binary(f"held_{j}_{s}"))
+            self.held[j, s] = held.var
+            m.add(eq(LinExpr.build([(held.var, 1.0)] + [(st.carry[j][s], -1.0) for st in self.robots]), 0))
+        m.implies(~held, eq(self.ox[j][s], self.ox[j][k]))
+        m.implies(~held, eq(self.oy[j][s], self.oy[j][k]))
 
     def add_pickup_limits(self) -> None:
         """All robots together pick each object up at most as often as ``pickups`` allows (a bound the steps

@@ -102,9 +102,20 @@ class FormulaEncoder:
         return self._cache[key]
 
     def _encode(self, f: ast.Formula, k: int, pos: bool) -> Lit:
+        if isinstance(f, (ast.Always, ast.Eventually, ast.Until, ast.Since)):
+            return self._unbounded(f, k, pos) if f.bound is None else self._bounded(f, k, pos)
+        return self._instant(f, k, pos)
+
+    def _or(self, pos: bool, parts: list[Lit]) -> Lit:
+        """'or' under positive polarity, 'and' under negative."""
+        return self._junction(pos, parts)
+
+    def _and(self, pos: bool, parts: list[Lit]) -> Lit:
+        return self._junction(not pos, parts)
+
+    def _instant(self, f: ast.Formula, k: int, pos: bool) -> Lit:
+        """Atoms, Boolean connectives and the one-step operators."""
         K = self.fleet.K
-        any_of = lambda parts: self._junction(pos, parts)  # noqa: E731  'or' under positive polarity
-        all_of = lambda parts: self._junction(not pos, parts)  # noqa: E731
         match f:
             case ast.Const(value):
                 return value == pos
@@ -119,46 +130,60 @@ class FormulaEncoder:
             case ast.Not(arg):
                 return self.lit(arg, k, not pos)
             case ast.And(a, b):
-                return all_of([self.lit(a, k, pos), self.lit(b, k, pos)])
+                return self._and(pos, [self.lit(a, k, pos), self.lit(b, k, pos)])
             case ast.Or(a, b):
-                return any_of([self.lit(a, k, pos), self.lit(b, k, pos)])
+                return self._or(pos, [self.lit(a, k, pos), self.lit(b, k, pos)])
             case ast.Next(arg):
                 return self.lit(arg, k + 1, pos) if k < K else not pos
             case ast.Prev(arg):
                 return self.lit(arg, k - 1, pos) if k > 0 else not pos
             case ast.Last(arg):
                 return self.lit(arg, K, pos)
-            case ast.Always(arg, None):
+        raise TypeError(f"cannot encode {f!r}")
+
+    def _unbounded(self, f: ast.Always | ast.Eventually | ast.Until | ast.Since, k: int, pos: bool) -> Lit:
+        """The unbounded temporal operators, by their one-step unfolding (the trace ends at K, starts at 0)."""
+        K = self.fleet.K
+        match f:
+            case ast.Always(arg):
                 rest = self.lit(f, k + 1, pos) if k < K else pos
-                return all_of([self.lit(arg, k, pos), rest])
-            case ast.Eventually(arg, None):
+                return self._and(pos, [self.lit(arg, k, pos), rest])
+            case ast.Eventually(arg):
                 rest = self.lit(f, k + 1, pos) if k < K else not pos
-                return any_of([self.lit(arg, k, pos), rest])
-            case ast.Always(arg, bound):
-                return all_of([self.lit(arg, i, pos) for i in _window(k + bound.lo, k + bound.hi, K)])
-            case ast.Eventually(arg, bound):
-                return any_of([self.lit(arg, i, pos) for i in _window(k + bound.lo, k + bound.hi, K)])
-            case ast.Until(a, b, None):
+                return self._or(pos, [self.lit(arg, k, pos), rest])
+            case ast.Until(a, b):
                 if k == K:
                     return self.lit(b, k, pos)
-                return any_of([self.lit(b, k, pos), all_of([self.lit(a, k, pos), self.lit(f, k + 1, pos)])])
-            case ast.Since(a, b, None):
+                return self._or(pos, [self.lit(b, k, pos), self._and(pos, [self.lit(a, k, pos), self.lit(f, k + 1, pos)])])
+            case ast.Since(a, b):
                 if k == 0:
                     return self.lit(b, k, pos)
-                return any_of([self.lit(b, k, pos), all_of([self.lit(a, k, pos), self.lit(f, k - 1, pos)])])
-            case ast.Until(a, b, bound):
-                return any_of(
+                return self._or(pos, [self.lit(b, k, pos), self._and(pos, [self.lit(a, k, pos), self.lit(f, k - 1, pos)])])
+        raise TypeError(f"cannot encode {f!r}")
+
+    def _bounded(self, f: ast.Always | ast.Eventually | ast.Until | ast.Since, k: int, pos: bool) -> Lit:
+        """The bounded temporal operators, spelt out over their window of instants."""
+        K, bound = self.fleet.K, f.bound
+        match f:
+            case ast.Always(arg):
+                return self._and(pos, [self.lit(arg, i, pos) for i in _window(k + bound.lo, k + bound.hi, K)])
+            case ast.Eventually(arg):
+                return self._or(pos, [self.lit(arg, i, pos) for i in _window(k + bound.lo, k + bound.hi, K)])
+            case ast.Until(a, b):
+                return self._or(
+                    pos,
                     [
-                        all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(k, i)])
+                        self._and(pos, [self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(k, i)])
                         for i in _window(k + bound.lo, k + bound.hi, K)
-                    ]
+                    ],
                 )
-            case ast.Since(a, b, bound):
-                return any_of(
+            case ast.Since(a, b):
+                return self._or(
+                    pos,
                     [
-                        all_of([self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(i + 1, k + 1)])
+                        self._and(pos, [self.lit(b, i, pos)] + [self.lit(a, j, pos) for j in range(i + 1, k + 1)])
                         for i in _window(k - bound.hi, k - bound.lo, K)
-                    ]
+                    ],
                 )
         raise TypeError(f"cannot encode {f!r}")
 
