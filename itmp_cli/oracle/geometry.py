@@ -19,9 +19,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from ..world import ConvexPolygon, Rect
+from ..world import ConvexPolygon, Pt, Rect
 
-Pt = tuple[float, float]
 Box = tuple[float, float, float, float]
 """An obstacle as plain floats ``(x_lo, x_hi, y_lo, y_hi)``, so the inner loops avoid attribute lookups."""
 
