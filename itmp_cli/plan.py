@@ -141,6 +141,14 @@ class Plan:
         }
 
 
+def robots_of(plan_json: dict[str, Any]) -> list[tuple[str | None, list[dict[str, Any]]]]:
+    """The (robot id, waypoints) pairs of a plan's JSON form, in the world's order: one pair with the id
+    None for a one-robot plan (``waypoints``), one per robot for several (``robots``)."""
+    if "robots" in plan_json:
+        return [(r["id"], r["waypoints"]) for r in plan_json["robots"]]
+    return [(None, plan_json["waypoints"])]
+
+
 def dumps(data: dict[str, Any]) -> str:
     """The one JSON spelling the tool prints: sorted keys, two-space indent, final newline."""
     return json.dumps(data, sort_keys=True, indent=2, ensure_ascii=False) + "\n"

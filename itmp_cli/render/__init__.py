@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ..plan import robots_of
+
 if TYPE_CHECKING:
     from ..world import World
 
@@ -14,7 +16,7 @@ def render(format_name: str, plan: dict[str, Any], world: World | None = None, f
     """The plan in one of FORMATS; each renderer is imported only when asked for.
 
     ``geojson`` draws the world too, so it needs it; ``frame`` and ``units`` are nav2's (docs/output.md)."""
-    if "robots" in plan and format_name in ("nav2", "geojson"):
+    if format_name in ("nav2", "geojson") and len(robots_of(plan)) > 1:
         from ..errors import InputError
 
         raise InputError(f"--format {format_name} writes one robot's plan; a plan of several robots is json, table or csv")

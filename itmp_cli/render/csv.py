@@ -6,19 +6,22 @@ import csv
 import io
 from typing import Any
 
+from ..plan import robots_of
+
 
 def render_csv(plan: dict[str, Any]) -> str:
     """One row per waypoint; with several robots a first column ``robot``, robot after robot."""
-    fleet = [(None, plan["waypoints"])] if "robots" not in plan else [(r["id"], r["waypoints"]) for r in plan["robots"]]
-    ids = sorted({j for _, ws in fleet for w in ws for j in w["objects"]}, key=int)
-    header = ["robot"] * ("robots" in plan) + ["k", "primitive", "object", "target_x", "target_y", "x", "y", "theta", "carrying"]
+    robots = robots_of(plan)
+    several = len(robots) > 1
+    ids = sorted({j for _, ws in robots for w in ws for j in w["objects"]}, key=int)
+    header = ["robot"] * several + ["k", "primitive", "object", "target_x", "target_y", "x", "y", "theta", "carrying"]
     header += [f"obj_{j}_{axis}" for j in ids for axis in ("x", "y")]
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header)
-    for robot, waypoints in fleet:
+    for robot, waypoints in robots:
         for w in waypoints:
-            writer.writerow([robot] * (robot is not None) + _row(w, ids))
+            writer.writerow([robot] * several + _row(w, ids))
     return out.getvalue()
 
 

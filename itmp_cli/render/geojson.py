@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..plan import dumps, rounded
+from ..plan import dumps, robots_of, rounded
 from ..world import Rect, World
 
 
@@ -42,7 +42,7 @@ def render_geojson(plan: dict[str, Any], world: World) -> str:
         _feature("Point", [rounded(p[0]), rounded(p[1])], {"kind": "location", "name": n})
         for n, p in sorted(world.locations.items())
     ]
-    waypoints = plan["waypoints"]
+    [(_, waypoints)] = robots_of(plan)  # one robot: render() refuses a plan of several
     objective = plan["objective"]
     features.append(
         _feature(

@@ -11,7 +11,7 @@ import math
 import re
 from typing import Any
 
-from ..plan import Primitive
+from ..plan import Primitive, robots_of
 
 UNITS = {"m": 1.0, "mm": 0.001}
 """World unit → metres per unit: ROS positions are in metres."""
@@ -30,7 +30,8 @@ def pose_steps(plan: dict[str, Any]) -> list[tuple[dict[str, Any], list[str]]]:
     for t in plan["tasks"]:
         tasks.setdefault(t["k"], []).append(t["task"])
     moves = (Primitive.GOTO, Primitive.PICKUP, Primitive.DROPOFF)
-    return [(w, tasks.get(w["k"], [])) for w in plan["waypoints"] if w["k"] > 0 and (w["primitive"] in moves or w["k"] in tasks)]
+    [(_, waypoints)] = robots_of(plan)  # one robot: render() refuses a plan of several
+    return [(w, tasks.get(w["k"], [])) for w in waypoints if w["k"] > 0 and (w["primitive"] in moves or w["k"] in tasks)]
 
 
 def render_nav2(plan: dict[str, Any], frame: str = "map", units: str = "m") -> str:

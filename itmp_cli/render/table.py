@@ -6,10 +6,10 @@ from typing import Any
 
 from rich.table import Table
 
-from ..plan import Primitive
+from ..plan import Primitive, robots_of
 from ..spec.format import format_number, format_point
 from .console import plain_text
-from .fleet import waits
+from .waiting import waits
 
 
 def _primitive(w: dict[str, Any]) -> str:
@@ -89,11 +89,11 @@ def _rows(waypoints: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
 
 def render_table(plan: dict[str, Any]) -> str:
     """One table of waypoints per robot (one table in a one-robot world), then the summary."""
-    if "robots" not in plan:
-        tables = [_table("Waypoints", plan["waypoints"], set())]
+    robots = robots_of(plan)
+    if len(robots) == 1:
+        tables = [_table("Waypoints", robots[0][1], set())]
     else:
-        fleet = [(r["id"], r["waypoints"]) for r in plan["robots"]]
-        tables = [_table(f"Waypoints of robot {name}", ws, waits(ws, [o for n, o in fleet if n != name])) for name, ws in fleet]
+        tables = [_table(f"Waypoints of robot {name}", ws, waits(ws, [o for n, o in robots if n != name])) for name, ws in robots]
     summary = [
         ("objective", _objective(plan["objective"])),
         ("status", _status(plan)),

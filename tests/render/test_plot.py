@@ -138,7 +138,7 @@ def test_a_plan_without_tasks_or_objects(tmp_path, seed_world):
 def test_the_picture_labels_a_named_object_once() -> None:
     """Found trying a named crate: the plot showed `PickUp[crate] @ 2` and again `PickUp[1] @ 2`, as its own
     event labels spoke of ids while the tasks list now names objects as the world does."""
-    from itmp_cli.render.plot import _events
+    from itmp_cli.render.plot_plan import task_events
     from itmp_cli.world import World
 
     world = World.model_validate(
@@ -153,4 +153,4 @@ def test_the_picture_labels_a_named_object_once() -> None:
         "tasks": [{"k": 1, "task": "PickUp[crate]"}],
         "waypoints": [start, {"k": 1, "primitive": "PickUp", "object": 1}, {"k": 2, "primitive": "DropOff", "object": 1}],
     }
-    assert dict(_events(plan, world)) == {1: ["PickUp[crate]"], 2: ["DropOff[crate]"]}
+    assert dict(task_events(plan, world)) == {1: ["PickUp[crate]"], 2: ["DropOff[crate]"]}

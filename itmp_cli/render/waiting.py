@@ -1,4 +1,4 @@
-"""What the renderers say about a plan of several robots beyond each one's waypoints: where one waits."""
+"""Where a robot of a plan of several waits for the others: the table's ``(waits)``, the picture's rings."""
 
 from __future__ import annotations
 
