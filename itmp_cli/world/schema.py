@@ -199,7 +199,8 @@ class Speed(StrictModel):
 class World(StrictModel):
     workspace: Workspace
     robot: Robot | None = None
-    """The one-robot shorthand; ``robots`` lists several. Code reads ``robots`` for both."""
+    """The one-robot shorthand, None when the file lists ``robots`` (even a list of one): read ``robots``
+    for the robots of either form."""
     fleet: tuple[FleetRobot, ...] = Field((), validation_alias="robots")
     objects: tuple[WorldObject, ...] = ()
     obstacles: tuple[AnyObstacle, ...] = ()
