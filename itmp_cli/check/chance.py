@@ -8,9 +8,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..world import World
+from ..world import Pt, World
 from .segments import segment_entry
-from .trace import TOLERANCE, XY
+from .trace import TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,7 @@ class Crossing:
     t: float
 
 
-def crossings(world: World, points: Sequence[XY], first_k: int = 0) -> list[Crossing]:
+def crossings(world: World, points: Sequence[Pt], first_k: int = 0) -> list[Crossing]:
     """Each door the path crosses (its interior inflated by the clearance, shrunk by τ: a step may graze it
     by τ without crossing it), at its first crossing, in the order the path meets them; ``first_k`` is the
     instant of ``points[0]``."""
@@ -38,7 +38,7 @@ def crossings(world: World, points: Sequence[XY], first_k: int = 0) -> list[Cros
     return sorted(found.values(), key=lambda c: (c.k, c.t, c.door))
 
 
-def length(points: Sequence[XY]) -> float:
+def length(points: Sequence[Pt]) -> float:
     """The path's Manhattan length, which the travel time is measured by (docs/semantics.md): the length the
     planner minimises, never shorter than the straight line, so the deadline's chance is never overstated."""
     return math.fsum(abs(b[0] - a[0]) + abs(b[1] - a[1]) for a, b in zip(points, points[1:]))
@@ -56,7 +56,7 @@ def p_open(world: World, door: str) -> float:
     return next(d.p_open for d in world.doors if d.name == door)
 
 
-def as_planned(world: World, points: Sequence[XY]) -> dict:
+def as_planned(world: World, points: Sequence[Pt]) -> dict:
     """The chance that the plan succeeds as it is: every door it crosses open, and the deadline met."""
     crossed = crossings(world, points)
     travelled = length(points)
@@ -71,7 +71,7 @@ def as_planned(world: World, points: Sequence[XY]) -> dict:
     }
 
 
-def fallback_chance(world: World, points: Sequence[XY], crossing: Crossing, continuation: Sequence[XY] | None) -> float:
+def fallback_chance(world: World, points: Sequence[Pt], crossing: Crossing, continuation: Sequence[Pt] | None) -> float:
     """The chance that the fallback for ``crossing`` succeeds once it is needed: the doors it crosses that the
     plan has not passed before (those are known open) open, and the whole travel (the plan up to the
     approach instant, then the fallback) within the deadline."""
@@ -85,7 +85,7 @@ def fallback_chance(world: World, points: Sequence[XY], crossing: Crossing, cont
     return doors * deadline_chance(world, length(points[: approach + 1]) + length(continuation))
 
 
-def with_fallbacks(world: World, points: Sequence[XY], continuations: dict[str, Sequence[XY] | None]) -> float:
+def with_fallbacks(world: World, points: Sequence[Pt], continuations: dict[str, Sequence[Pt] | None]) -> float:
     """The chance that the mission is done in time when the robot follows the plan and, at the first door it
     finds closed, that door's fallback (one level: a closed door on the fallback fails the mission). The
     cases "the first closed door is the i-th crossed" are disjoint, and doors are independent."""
@@ -98,13 +98,13 @@ def with_fallbacks(world: World, points: Sequence[XY], continuations: dict[str, 
     return total + before * deadline_chance(world, length(points))
 
 
-def continuation(contingency: dict) -> list[XY] | None:
+def continuation(contingency: dict) -> list[Pt] | None:
     """The path of one entry of a plan's JSON ``success.contingencies`` from its door's approach instant;
     None for ``plan: "none"`` (no fallback)."""
     fallback = contingency.get("plan")
     return None if fallback == "none" else [(float(w["x"]), float(w["y"])) for w in fallback]
 
 
-def continuations(plan: dict) -> dict[str, list[XY] | None]:
+def continuations(plan: dict) -> dict[str, list[Pt] | None]:
     """Each door's fallback path, read from a plan's JSON form: what with_fallbacks and the simulation follow."""
     return {c["door"]: continuation(c) for c in (plan.get("success") or {}).get("contingencies") or []}

@@ -11,10 +11,10 @@ from typing import Any
 from ..plan import Objective, Primitive
 from ..spec import ast
 from ..spec.format import format_number
-from ..world import World
+from ..world import Pt, World
 from .chance import Crossing, as_planned, continuation, continuations, crossings, fallback_chance, p_open, with_fallbacks
 from .formula import tasks_on
-from .trace import TOLERANCE, XY, Trace, Violation, close
+from .trace import TOLERANCE, Trace, Violation, close
 
 CHANCE_TOLERANCE = 2e-6
 """How far a reported probability (printed to 6 decimals) may be from the one the waypoints give."""
@@ -214,7 +214,7 @@ def _check_contingencies(formula: ast.Formula, world: World, trace: Trace, plan:
 
 
 def _check_fallback(
-    formula: ast.Formula, world: World, plan: dict, points: list[XY], crossed: dict[str, Crossing], entry: dict, judge: Judge
+    formula: ast.Formula, world: World, plan: dict, points: list[Pt], crossed: dict[str, Crossing], entry: dict, judge: Judge
 ) -> list[Violation]:
     """One entry of ``success.contingencies``: its fields, its door and instant, its fallback, its chance."""
     found = [
@@ -242,7 +242,7 @@ def _check_fallback(
 
 
 def _fallback_fault(
-    formula: ast.Formula, world: World, plan: dict, points: list[XY], crossed: dict[str, Crossing], entry: dict, judge: Judge
+    formula: ast.Formula, world: World, plan: dict, points: list[Pt], crossed: dict[str, Crossing], entry: dict, judge: Judge
 ) -> str | None:
     """Why the contingency's fallback is no plan of the mission with its door closed, or None: the plan up to
     the approach instant, then the fallback, judged in the world with the door closed and the doors passed

@@ -11,9 +11,9 @@ from typing import Any
 from ..plan import Primitive
 from ..spec import ast
 from ..spec.format import format_formula
-from ..world import HOME, World
+from ..world import HOME, Pt, World
 from .segments import enters_open_box
-from .trace import TOLERANCE, XY, State, Trace, Violation, close
+from .trace import TOLERANCE, State, Trace, Violation, close
 
 _RELATIONS: dict[str, Callable[[float, float], bool]] = {
     # Each takes lhs - rhs and the tolerance; "<=" / ">", ">=" / "<" and "=" / "!=" are exact complements.
@@ -51,7 +51,7 @@ class Evaluator:
             self.memo[key] = self._compute(node, k)
         return self.memo[key]
 
-    def _point(self, target: ast.Target, robot: str) -> XY:
+    def _point(self, target: ast.Target, robot: str) -> Pt:
         return self.world.point(ast.place(target), self.world.robot_named(robot))
 
     def _step_is(self, robot: str, k: int, primitive: str, obj: int | None) -> bool:

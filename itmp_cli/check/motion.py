@@ -11,10 +11,10 @@ from ..plan import HANDLING, Primitive
 from ..spec import ast
 from ..spec.format import format_number, format_point
 from ..spec.handling import pickup_limits
-from ..world import Rect, Robot, World
+from ..world import Pt, Rect, Robot, World
 from .polygons import overlaps_interior
 from .segments import enters_open_box
-from .trace import TOLERANCE, XY, State, Trace, Violation, close, front_of, heading_in, same_heading
+from .trace import TOLERANCE, State, Trace, Violation, close, front_of, heading_in, same_heading
 
 
 def check_motion(trace: Trace, world: World) -> list[Violation]:
@@ -32,7 +32,7 @@ def check_motion(trace: Trace, world: World) -> list[Violation]:
     ]
 
 
-def _front(state: State, world: World, obj: int, robot: Robot) -> XY:
+def _front(state: State, world: World, obj: int, robot: Robot) -> Pt:
     """Where the robot holds object ``obj`` in ``state``."""
     return front_of(state.x, state.y, state.theta, world, obj, robot)
 
@@ -213,7 +213,7 @@ def _check_loads(trace: Trace, world: World) -> list[Violation]:
     return found
 
 
-def _corner(r: Rect, by: float, sign: int) -> XY:
+def _corner(r: Rect, by: float, sign: int) -> Pt:
     """A corner of the rectangle grown by ``by`` and shrunk by τ: the low one for ``sign`` −1, the high one for 1."""
     d = by - TOLERANCE
     return (r.x.lo - d, r.y.lo - d) if sign < 0 else (r.x.hi + d, r.y.hi + d)

@@ -10,21 +10,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .trace import XY
+from ..world import Pt
 
 
-def swept_square(a: XY, b: XY, half: float) -> list[XY]:
+def swept_square(a: Pt, b: Pt, half: float) -> list[Pt]:
     """The corners of the squares of half-side ``half`` centred at ``a`` and at ``b``: their convex hull is
     the region the footprint covers while it moves from ``a`` to ``b`` without turning."""
     return [(p[0] + dx, p[1] + dy) for p in (a, b) for dx in (-half, half) for dy in (-half, half)]
 
 
-def _axes(shape: Sequence[XY]) -> list[XY]:
+def _axes(shape: Sequence[Pt]) -> list[Pt]:
     """The normals of a convex polygon's edges, its vertices given in either orientation."""
     return [(q[1] - p[1], p[0] - q[0]) for p, q in zip(shape, [*shape[1:], shape[0]]) if p != q]
 
 
-def overlaps_interior(a: XY, b: XY, half: float, polygon: Sequence[XY]) -> bool:
+def overlaps_interior(a: Pt, b: Pt, half: float, polygon: Sequence[Pt]) -> bool:
     """Whether the footprint (a square of half-side ``half``) swept from ``a`` to ``b`` meets the open
     interior of the convex ``polygon``: no axis among the swept shape's edge normals (x, y and the normal
     of ab) and the polygon's separates their projections."""

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 
-from .trace import XY
+from ..world import Pt
 
 
-def segment_entry(a: XY, b: XY, lo: XY, hi: XY) -> float | None:
+def segment_entry(a: Pt, b: Pt, lo: Pt, hi: Pt) -> float | None:
     """Where the segment a-b enters the open box (lo, hi), as its parameter in [0, 1), or None if it does not."""
     t_enter, t_exit = -math.inf, math.inf
     for axis in (0, 1):
@@ -23,6 +23,6 @@ def segment_entry(a: XY, b: XY, lo: XY, hi: XY) -> float | None:
     return None
 
 
-def enters_open_box(a: XY, b: XY, lo: XY, hi: XY) -> bool:
+def enters_open_box(a: Pt, b: Pt, lo: Pt, hi: Pt) -> bool:
     """Whether the segment a-b meets the open box (lo, hi)."""
     return segment_entry(a, b, lo, hi) is not None

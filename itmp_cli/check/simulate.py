@@ -11,9 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..world import World
+from ..world import Pt, World
 from .chance import crossings, length
-from .trace import XY
 
 Z95 = 1.959963984540054
 """The standard normal quantile of 0.975: a two-sided 95 % interval."""
@@ -39,7 +38,7 @@ class Estimate:
 
 
 def simulate(
-    world: World, points: Sequence[XY], continuations: dict[str, Sequence[XY] | None], runs: int, seed: int = 0
+    world: World, points: Sequence[Pt], continuations: dict[str, Sequence[Pt] | None], runs: int, seed: int = 0
 ) -> tuple[Estimate, Estimate]:
     """(mission done with the fallbacks, plan done as planned) over ``runs`` sampled worlds; the same seed
     gives the same samples. A continuation starts at its door's approach instant; None means no fallback."""

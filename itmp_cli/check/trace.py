@@ -10,7 +10,7 @@ from typing import Any
 
 from ..plan import HANDLING, Objective, Primitive
 from ..spec.format import format_number
-from ..world import Robot, World, normalise_heading, pose_offset
+from ..world import Pt, Robot, World, normalise_heading, pose_offset
 
 TOLERANCE = 0.01
 """τ of docs/semantics.md: how far the checker lets a printed number be from the one the rules give."""
@@ -19,8 +19,6 @@ OBJECTIVE_KINDS = tuple(Objective)
 WAYPOINT_KEYS = ("k", "primitive", "theta", "x", "y")
 """What every waypoint must give; ``object`` too for PickUp and DropOff. The rest (``carrying``, ``objects``,
 ``target``) follows from the primitives and the world, and is checked where it is given (docs/output.md)."""
-
-XY = tuple[float, float]
 
 
 @dataclass(frozen=True, order=True)
@@ -50,15 +48,15 @@ class State:
     k: int
     primitive: str
     object: int | None
-    target: XY | None
+    target: Pt | None
     x: float
     y: float
     theta: float
     carrying: int | None
-    objects: dict[int, XY]
+    objects: dict[int, Pt]
 
     @property
-    def position(self) -> XY:
+    def position(self) -> Pt:
         return (self.x, self.y)
 
 
@@ -98,7 +96,7 @@ def _optional_id(value: Any, k: int, what: str) -> int | None:
     return value
 
 
-def _pair(value: Any, k: int, what: str) -> XY:
+def _pair(value: Any, k: int, what: str) -> Pt:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise PlanFormatError(k, f"{what} must be [x, y], got {value!r}")
     return (_number(value[0], k, what), _number(value[1], k, what))
@@ -236,7 +234,7 @@ def _read_objective(objective: Any) -> tuple[str | None, dict[str, float]]:
 # --------------------------------------------------------------------------- comparisons within τ
 
 
-def close(a: XY, b: XY) -> bool:
+def close(a: Pt, b: Pt) -> bool:
     return abs(a[0] - b[0]) <= TOLERANCE and abs(a[1] - b[1]) <= TOLERANCE
 
 
@@ -249,7 +247,7 @@ def heading_in(heading: float, allowed: tuple[float, ...]) -> bool:
     return any(same_heading(heading, h) for h in allowed)
 
 
-def front_of(x: float, y: float, theta: float, world: World, obj: int, robot: Robot) -> XY:
+def front_of(x: float, y: float, theta: float, world: World, obj: int, robot: Robot) -> Pt:
     """Where the robot at (x, y) facing ``theta`` holds object ``obj``: half its side ahead, plus half the
     object's if it has a size."""
     dx, dy = pose_offset(robot.size + (world.object(obj).size or 0.0), theta)

@@ -18,13 +18,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from ..world import ConvexPolygon, Rect
+from ..world import ConvexPolygon, Pt, Rect
 from .hanan import HananGrid
 from .plane import as_point, free
 from .steps import FAR, fewest_steps
 from .visibility import VisibilityGraph
-
-Pt = tuple[float, float]
 
 
 @dataclass(frozen=True)
