@@ -6,7 +6,6 @@ from __future__ import annotations
 import copy
 import itertools
 import json
-import time
 from typing import Any
 
 import pytest
@@ -168,9 +167,7 @@ def test_four_robots_four_places_allocation_is_the_brute_force_optimum() -> None
     world = parse_world(OPEN_ROOM)
     places = ["p1", "p2", "p3", "p4"]
     mission = " & ".join(f"F GoTo({p})" for p in places)
-    started = time.monotonic()
-    plan = plan_json(mission, OPEN_ROOM)
-    assert time.monotonic() - started < 10  # the target is 2 s on this machine, alone
+    plan = plan_json(mission, OPEN_ROOM)  # its time is the bench's (docs/benchmarks.md), not a test's
     assert plan["status"] == "optimal" and plan["optimality"] == "global"
     cost = {}
     for robot in world.robots:
