@@ -134,10 +134,6 @@ def _start_plan(world: World) -> dict:
 
 def _at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
     """The formula's truth at instant 0 where the start alone decides it, else None (three-valued)."""
-
-    def at(g: ast.Formula) -> bool | None:
-        return _at_start(g, world, start)
-
     match f:
         case ast.Const(value):
             return value
@@ -150,6 +146,18 @@ def _at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
                 return truth_values(f, world, start)[0]
             except ValueError:  # the checker cannot read it on this start: say nothing
                 return None
+        case ast.Not() | ast.And() | ast.Or() | ast.Implies():
+            return _connective_at_start(f, world, start)
+    return _temporal_at_start(f, world, start)
+
+
+def _connective_at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
+    """Kleene's three-valued connectives over the operands' truth at instant 0."""
+
+    def at(g: ast.Formula) -> bool | None:
+        return _at_start(g, world, start)
+
+    match f:
         case ast.Not(arg):
             value = at(arg)
             return None if value is None else not value
@@ -161,6 +169,16 @@ def _at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
             return True if True in (a, b) else (False if a is False and b is False else None)
         case ast.Implies(left, right):
             return at(ast.Or(ast.Not(left), right))
+    return None
+
+
+def _temporal_at_start(f: ast.Formula, world: World, start: dict) -> bool | None:
+    """A temporal operator at instant 0: what its window's first instant, or the lack of a past, decides."""
+
+    def at(g: ast.Formula) -> bool | None:
+        return _at_start(g, world, start)
+
+    match f:
         case ast.Always(arg, bound) if bound is None or bound.lo == 0:
             return False if at(arg) is False else None
         case ast.Eventually(arg, bound) if bound is None or bound.lo == 0:
