@@ -6,7 +6,7 @@ to the scheduler, which runs it elsewhere (up to ``distributed.scheduler.allowed
 times, then KilledWorker: that job is recorded as failed).
 
 The time limit on Dask: jobs run in a worker's thread, not its main thread, and signals reach only
-the main thread, so the timer that cuts the exact-geometry pre-pass short (planning/lazy.py) is not
+the main thread, so the timer that cuts the exact-geometry pre-pass short (planning/clock.py) is not
 armed there; that pre-pass runs to its end, while every solve and the horizon search still keep to
 the limit. On the local engine jobs run in the main thread and the whole limit holds.
 """

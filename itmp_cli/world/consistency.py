@@ -1,7 +1,7 @@
 """The rules across the fields of a world, and the names they reserve.
 
 ``check_world`` runs them in a fixed order and stops at the first broken one, so a world with several
-problems across fields always reports the same one (tests/test_world_messages.py pins the messages).
+problems across fields always reports the same one (tests/world/test_world_messages.py pins the messages).
 """
 
 from __future__ import annotations

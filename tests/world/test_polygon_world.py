@@ -1,5 +1,5 @@
 """Polygon obstacles in world files: convex ones in either orientation, non-convex and degenerate ones
-refused at the vertex concerned (world.py)."""
+refused at the vertex concerned (world/shapes.py)."""
 
 from __future__ import annotations
 

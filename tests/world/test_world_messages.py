@@ -107,7 +107,7 @@ def test_a_long_list_is_cut_at_the_limit_and_counted() -> None:
 
 
 def test_a_polygon_region_gets_a_hint_instead_of_missing_x_and_y() -> None:
-    """Obstacles may be polygons (tests/polygons); a region may not, and is told so in one message."""
+    """Obstacles may be polygons (tests/world/test_polygon_world.py); a region may not, and is told so in one message."""
     text = HEAD + "robot: {start: [1, 1], size: 1}\nregions:\n  L: {polygon: [[0, 0], [4, 0], [0, 4]]}\n"
     assert _problems(text) == [(4, 7, "regions.L: only obstacles may be polygons; give x: [lo, hi], y: [lo, hi] here")]
 
