@@ -5,7 +5,8 @@ conjunct) makes the robot complete, in this order, tasks whose poses are often
 known in advance. The cheapest way to visit those poses — over every allowed
 approach heading, along exact shortest paths — is then a lower bound on the
 length of every plan of every horizon; a horizon whose optimum meets it is
-globally optimal.
+globally optimal. Objects move only by the pick-ups the mission asks for, so a
+chain that accounts for all of an object's pick-ups knows where each one finds it.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 from ..spec import ast
+from ..spec.handling import pickup_limits
 from ..world import World
 from .geometry import Pt, chain_cost, manhattan_distance_to_box
 
@@ -33,10 +35,66 @@ class Stage:
         return [p for _, p in self.poses]
 
 
+def chain_stages(f: ast.Formula, world: World, later_pickups: bool = False) -> list[Stage]:
+    """The tasks with known poses of the task chain the formula forces, in order.
+
+    A pick-up of j after the chain's first task is placed where the chain last left j (_left_at) when the
+    mission lets no other pick-up move j (docs/semantics.md, "Objects move when the mission asks"): j is not
+    ``movable`` and the chain's ``PickUp[j]`` tasks are as many as j's pick-up limit (spec/handling.py), so
+    every pick-up of j in every plan is one of the chain's, and j lies where the chain's own drop-offs put
+    it. With a limit above the chain's count (another ``PickUp[j]`` or more ``DropOff[j]`` atoms elsewhere
+    in the formula) or a movable j, some other pick-up may have moved j before: the task is skipped, and
+    the bound keeps its other stages. With ``later_pickups`` every later pick-up is placed so: right for a
+    first plan, which the checker then judges.
+
+    The chain's first task, a pick-up of j, is always placed at j's start position: whatever moved j before
+    began with a pick-up there, so the robot went there first (the triangle inequality of shortest paths).
+    """
+    return _stages(f, world, pickup_limits(f), later_pickups)
+
+
+def _stages(f: ast.Formula, world: World, limits: dict[int | str, int], later_pickups: bool) -> list[Stage]:
+    match f:
+        case ast.And(a, b):
+            return max(_stages(a, world, limits, later_pickups), _stages(b, world, limits, later_pickups), key=len)
+        case ast.Eventually(arg, None):
+            return _placed(_chain_tasks(arg, bare_task=True), world, limits, later_pickups)
+    return _placed(_chain_tasks(f, bare_task=False), world, limits, later_pickups)  # a bare task at the top level can never hold
+
+
+def _chain_tasks(node: ast.Formula, bare_task: bool) -> list[ast.Task]:
+    """The tasks of the chain ``T1 U T2 U ... U Tn`` that starts at ``node``, in order (none when it is not one)."""
+    tasks: list[ast.Task] = []
+    while isinstance(node, ast.Until) and isinstance(node.left, ast.Task):
+        tasks.append(node.left)
+        node = node.right
+    if isinstance(node, ast.Task) and (tasks or bare_task):
+        tasks.append(node)
+    return tasks
+
+
+def _placed(tasks: list[ast.Task], world: World, limits: dict[int | str, int], later_pickups: bool) -> list[Stage]:
+    """The chain's tasks whose poses are known, with those poses; the rest are skipped and keep their order."""
+    stages = []
+    for n, task in enumerate(tasks):
+        poses = _task_poses(task, world, tasks[:n], later_pickups or _settled(task, tasks, world, limits))
+        if poses is not None:
+            stages.append(Stage(task, poses))
+    return stages
+
+
+def _settled(task: ast.Task, chain: list[ast.Task], world: World, limits: dict[int | str, int]) -> bool:
+    """Whether every pick-up of ``task``'s object in every plan is one of the chain's (chain_stages)."""
+    if not isinstance(task, ast.PickUp) or world.object(task.obj).movable:
+        return False
+    return sum(isinstance(t, ast.PickUp) and t.obj == task.obj for t in chain) >= limits.get(task.obj, 0)
+
+
 def _task_poses(
-    task: ast.Task, world: World, earlier: list[Stage], first: bool, later_pickups: bool
+    task: ast.Task, world: World, earlier: list[ast.Task], later_pickup: bool
 ) -> tuple[tuple[float | None, Pt], ...] | None:
-    """Where the robot is when ``task`` completes, or None when that is not fixed in advance."""
+    """Where the robot is when ``task`` completes, or None when that is not fixed in advance; ``later_pickup``
+    says whether a pick-up after the chain's first task may be placed (chain_stages)."""
     match task:
         case ast.GoTo(target):
             return ((None, world.point(ast.place(target))),)
@@ -44,45 +102,23 @@ def _task_poses(
             return ((None, world.robot.home_point),)
         case ast.DropOff(obj, target) if target is not None:
             return tuple(world.poses_in_front(obj, world.point(ast.place(target))))
-        case ast.PickUp(obj) if first or later_pickups:
-            # A later pick-up may find the object moved by an earlier, unasked one: not for bounds.
-            dropped = [s.task.target for s in earlier if isinstance(s.task, ast.DropOff) and s.task.obj == obj]
-            where = world.point(ast.place(dropped[-1])) if dropped else world.object(obj).position
-            return tuple(world.poses_in_front(obj, where))
+        case ast.PickUp(obj) if not earlier or later_pickup:
+            where = _left_at(obj, earlier, world)
+            return None if where is None else tuple(world.poses_in_front(obj, where))
     return None
 
 
-def chain_stages(f: ast.Formula, world: World, later_pickups: bool = False) -> list[Stage]:
-    """The tasks with known poses of the task chain the formula forces, in order.
-
-    With ``later_pickups``, a pick-up after the first task is placed where the chain last left the
-    object: right for a first plan, which the checker then judges, but not a bound.
-    """
-    match f:
-        case ast.And(a, b):
-            return max(chain_stages(a, world, later_pickups), chain_stages(b, world, later_pickups), key=len)
-        case ast.Eventually(arg, None):
-            return _chain(arg, world, True, later_pickups)
-    return _chain(f, world, False, later_pickups)  # a bare task at the top level can never hold
-
-
-def _chain(node: ast.Formula, world: World, bare_task: bool, later_pickups: bool) -> list[Stage]:
-    stages: list[Stage] = []
-    first = True
-    while True:
-        if isinstance(node, ast.Until) and isinstance(node.left, ast.Task):
-            task, rest = node.left, node.right
-        elif isinstance(node, ast.Task) and (stages or bare_task):
-            task, rest = node, None
-        else:
-            return stages
-        poses = _task_poses(task, world, stages, first, later_pickups)
-        first = False
-        if poses is not None:  # a task whose pose is not known is skipped: the rest keep their order
-            stages.append(Stage(task, poses))
-        if rest is None:
-            return stages
-        node = rest
+def _left_at(obj: int | str, earlier: list[ast.Task], world: World) -> Pt | None:
+    """Where the chain's earlier tasks leave the object: the target of its last drop-off, its start position
+    when the chain has handled it not at all, None when that drop-off names no target or the chain picked it
+    up without a drop-off since."""
+    for task in reversed(earlier):
+        match task:
+            case ast.DropOff(o, target) if o == obj:
+                return None if target is None else world.point(ast.place(target))
+            case ast.PickUp(o) if o == obj:
+                return None
+    return world.object(obj).position
 
 
 def manhattan_lower_bound(mission: ast.Mission, world: World) -> float | None:
