@@ -122,6 +122,8 @@ def _traced(
             trace.step(Primitive.GOTO, here, heading, carrying)  # turn on the spot
         if isinstance(stage.task, ast.PickUp):
             trace.step(Primitive.PICKUP, here, trace.last.theta, stage.task.obj, stage.task.obj)
+            if _picks_up_next(stages, s):  # set down where it lay: the next pick-up needs empty hands
+                trace.step(Primitive.DROPOFF, here, trace.last.theta, None, stage.task.obj)
         else:
             trace.step(Primitive.DROPOFF, here, trace.last.theta, None, stage.task.obj)
     if len(trace.points) < 2:
@@ -134,3 +136,9 @@ def _traced(
     if verify_plan(mission.formula, world, plan):
         return None
     return trace.points, cost, stages
+
+
+def _picks_up_next(stages: list[Stage], s: int) -> bool:
+    """Whether the next stage after ``s`` that handles an object is a pick-up."""
+    handling = [t.task for t in stages[s + 1 :] if isinstance(t.task, (ast.PickUp, ast.DropOff))]
+    return bool(handling) and isinstance(handling[0], ast.PickUp)

@@ -19,7 +19,7 @@ from ..errors import NoPlanError
 from ..model.readback import Traces
 from ..oracle.bounds import chain_stages, reach_bound, stages_cost
 from ..oracle.firstplan import geometric_plan
-from ..oracle.tours import best_tour, ordered_chain, unordered_visits
+from ..oracle.tours import all_held, best_tour, ordered_chain, unordered_visits
 from ..plan import Objective
 from ..spec import ast
 from ..spec.format import format_formula, format_number
@@ -95,23 +95,25 @@ def larger_bound(bound: float | None, other: float | None) -> float | None:
 def _tour_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...], first_plan: bool) -> Prior | None:
     """Bound and first plan from the cheapest order of the mission's unordered tasks, when it has such
     tasks and their tour is at least as strong as the forced chain; raises NoPlanError when no order
-    reaches them all."""
+    reaches them all. When the rule keeps every job's object in hand (tours.all_held), the bound's order is
+    the first plan's, and the first plan meets the bound; otherwise the first plan follows the cheapest
+    order of a one-object robot."""
     visits = unordered_visits(mission.formula, world)
     if visits is None:
         return None
-    relaxed = best_tour(visits, world, one_object=False)
-    if relaxed is None:
+    bound = best_tour(visits, world, one_object=False)
+    if bound is None:
         tasks = " & ".join(f"F {format_formula(v.task)}" for v in visits)
         raise no_plan(mission, world, f"the tasks {tasks} cannot all be reached (exact shortest paths)")
     forced = stages_cost(chain_stages(mission.formula, world), world)
-    if forced is not None and forced > relaxed.cost:
+    if forced is not None and forced > bound.cost:
         return None  # the chain the mission forces says more
     first = None
     if first_plan and kinds != (Objective.FEASIBLE,):
-        order = best_tour(visits, world, one_object=True)
+        order = bound if all_held(visits) else best_tour(visits, world, one_object=True)
         found = None if order is None else geometric_plan(mission, world, chain_of=ordered_chain(visits, order))
         first = None if found is None else found[0]
-    return Prior(first, relaxed.cost if kinds[0] == Objective.MANHATTAN else None)
+    return Prior(first, bound.cost if kinds[0] == Objective.MANHATTAN else None)
 
 
 ENUMERATED_DOORS = 6
