@@ -25,8 +25,10 @@ precedence. When every job is held, the cheapest order is one a one-object robot
 accepts it for the whole mission, it is globally optimal with no solver.
 
 The dynamic programme's states are (visits done, the held object in hand, last point), processed by the
-number of visits done; per set of visits one numpy min-plus product over the exact distance table gives
-every next point at once. Held jobs keep the states few: 8 jobs and 3 go-tos have 10 240 sets of visits.
+number of visits done; per layer, one min-plus product over the exact distance table (fleet.grid_distances:
+scipy's Dijkstra over the Hanan grid) gives every next point of every state at once, in numpy. Held jobs keep
+the states few: 8 jobs, home and 3 go-tos have 20 480 sets of visits. Polygons are left out of the legs (as
+fewer obstacles, a bound still), so there the first plan, which goes round them, may be longer.
 """
 
 from __future__ import annotations
@@ -42,10 +44,12 @@ from ..world import World
 from .fleet import grid_distances
 from .geometry import Pt, free
 
-MAX_STATES = 40_000
-"""The most sets of visits (bounded as in ``_state_count``) the dynamic programme takes on. Measured on
-pickdrop-style worlds (two shelves, 4 approach headings per object): 8 held jobs and 3 go-tos (10 240 sets)
-take about 1 s on one core, 8 jobs and 4 go-tos (20 480) about 2 s; a set costs some 0.1 ms."""
+MAX_STATES = 120_000
+"""The most sets of visits (counted as in ``_state_count``) the dynamic programme takes on: 12 jobs, home and a
+go-to (114 688). Measured with ``best_tour`` on pickdrop-N worlds (4 approach poses per object), one run on
+a shared 2-core machine: 8 jobs, home and 3 go-tos (20 480 sets) 0.19 s; 8 jobs, home and 5 go-tos
+(81 920) 0.7 s; 12 jobs and home (57 344) 0.48 s; 12 jobs, home and a go-to (114 688) 1.06 s and 130 MB.
+Before the rule (every object movable), 12 visits of any kind fit (at most 4 096 sets)."""
 
 
 @dataclass(frozen=True)
@@ -221,7 +225,7 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
     codes = np.array([_code(0, -1, n)])
     cost = np.full((1, size), math.inf)
     cost[0, 0] = 0.0
-    back: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    back: list[tuple[np.ndarray, ...]] = []
     for _ in range(n):
         masks, hands = codes // (n + 1), codes % (n + 1) - 1
         moves: list[tuple[int, np.ndarray, np.ndarray]] = []  # per visit: the states that may take it next, and where they go
@@ -246,16 +250,17 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
         reach, origin = _min_plus(cost[:, ends], legs[np.ix_(ends, targets)])
         codes = np.unique(np.concatenate([c for _, _, c in moves]))
         cost = np.full((len(codes), size), math.inf)
-        came = np.full((3, len(codes), size), -1, dtype=np.int32)  # the visit, the state before, the point before
+        # the visit, the state before and the point before, in the smallest types that hold them (memory)
+        came = tuple(np.full((len(codes), size), -1, dtype=kind) for kind in (np.int8, np.int32, np.int16))
         for v, rows, reached in moves:
             states, columns = np.searchsorted(codes, reached), np.searchsorted(targets, at[v])
             value = reach[rows[:, None], columns[None, :]]
             better = np.nonzero(value < cost[states[:, None], at[v][None, :]])
             state, point = states[better[0]], at[v][better[1]]
             cost[state, point] = value[better]
-            came[0, state, point] = v
-            came[1, state, point] = rows[better[0]]
-            came[2, state, point] = ends[origin[rows[better[0]], columns[better[1]]]]
+            came[0][state, point] = v
+            came[1][state, point] = rows[better[0]]
+            came[2][state, point] = ends[origin[rows[better[0]], columns[better[1]]]]
         back.append(came)
     done = np.searchsorted(codes, _code((1 << n) - 1, -1, n))
     if done == len(codes) or codes[done] != _code((1 << n) - 1, -1, n) or not np.isfinite(cost[done]).any():
@@ -265,7 +270,7 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
     order: list[int] = []
     state = int(done)
     for came in reversed(back):
-        v, state, point = (int(x) for x in came[:, state, point])
+        v, state, point = (int(a[state, point]) for a in came)
         order.append(v)
     return Tour(total, tuple(reversed(order)))
 
