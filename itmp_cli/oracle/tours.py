@@ -41,7 +41,7 @@ import numpy as np
 from ..spec import ast
 from ..spec.handling import pickup_limits
 from ..world import World
-from .fleet import grid_distances
+from .fleet import grid_distances, task_sequences
 from .geometry import Pt, free
 
 MAX_STATES = 120_000
@@ -76,8 +76,11 @@ class Tour:
 def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
     """The visits of a conjunction of tasks in no fixed order (module docstring), or None when the mission
     has fewer than two of them, an object dropped at two places, or more states than MAX_STATES."""
+    sequences = task_sequences(formula)
+    if sequences is None:
+        return None
     limits = pickup_limits(formula)
-    shapes = [s for s in map(_shape, ast.conjuncts(formula)) if s is not None]
+    shapes = [s for s in map(_shape, sequences[0]) if s is not None]
     visits: list[Visit] = []
     index: dict[tuple, int] = {}
     after: dict[int, set[int]] = {}
@@ -104,11 +107,9 @@ def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
         return index[key]
 
     for tasks, home in shapes:
-        found = [visit(t) for t in tasks]
+        found = [visit(t) for t in tasks]  # a drop-off's visit comes after its object's pick-up
         if None in found:
             return None
-        if len(found) == 2:
-            after[found[1]].add(found[0])
         if home:
             done = visit(ast.GoHome())
             if done != found[-1]:
@@ -129,12 +130,9 @@ def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
     return visits if _state_count(visits) <= MAX_STATES else None
 
 
-def _shape(conjunct: ast.Formula) -> tuple[list[ast.Task], bool] | None:
-    """A conjunct's visit tasks in order (one task, or a pick-up and the drop-off of its object) and whether
-    it then sends the robot home; None for any other conjunct."""
-    tasks = _sequence(conjunct)
-    if tasks is None:
-        return None
+def _shape(tasks: list[ast.Task]) -> tuple[list[ast.Task], bool] | None:
+    """The visit tasks of a conjunct that forces ``tasks`` in this order (one task, or a pick-up and the
+    drop-off of its object) and whether it then sends the robot home; None for any other sequence."""
     home = len(tasks) > 1 and isinstance(tasks[-1], ast.GoHome)
     body = tasks[:-1] if home else tasks
     match body:
@@ -144,30 +142,6 @@ def _shape(conjunct: ast.Formula) -> tuple[list[ast.Task], bool] | None:
             return body, home
         case [ast.PickUp(obj), ast.DropOff(dropped, target)] if obj == dropped and target is not None:
             return body, home
-    return None
-
-
-def _sequence(f: ast.Formula) -> list[ast.Task] | None:
-    """The tasks a conjunct forces, in the order it forces them: ``F T``, ``F (T & F ψ)``, ``T U ψ``."""
-    match f:
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
-    return None
-
-
-def _later(f: ast.Formula) -> list[ast.Task] | None:
-    """The tasks ``f`` forces from now on, in order: a task now, then the rest at later instants."""
-    match f:
-        case ast.Task():
-            return [f]
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) | ast.And(left, ast.Eventually(right, None)) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
     return None
 
 

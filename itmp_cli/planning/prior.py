@@ -101,11 +101,14 @@ def _tour_prior(mission: ast.Mission, world: World, kinds: tuple[Objective, ...]
     visits = unordered_visits(mission.formula, world)
     if visits is None:
         return None
+    stages = chain_stages(mission.formula, world)
+    forced = stages_cost(stages, world)
+    if stages and forced is None:
+        return None  # the chain the mission forces cannot be reached: compute_prior says so in its words
     bound = best_tour(visits, world, one_object=False)
     if bound is None:
         tasks = " & ".join(f"F {format_formula(v.task)}" for v in visits)
         raise no_plan(mission, world, f"the tasks {tasks} cannot all be reached (exact shortest paths)")
-    forced = stages_cost(chain_stages(mission.formula, world), world)
     if forced is not None and forced > bound.cost:
         return None  # the chain the mission forces says more
     first = None

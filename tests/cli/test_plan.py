@@ -277,9 +277,12 @@ def test_byte_order_mark_is_ignored(tmp_path: Path) -> None:
 
 
 def test_a_plan_the_time_limit_left_unproven_gets_a_warning_on_stderr(tmp_path: Path) -> None:
-    # pickdrop-2: CBC holds the first plan at once but cannot prove it within a few seconds
+    # pickdrop-2 with a second PickUp[2] atom, so that object 2 may be picked up twice and the chain bound
+    # skips its pick-up: CBC holds the first plan at once but cannot prove it within a few seconds
     written = run_itmp("bench", "--family", "pickdrop", "--sizes", "2", "--write-scenarios", str(tmp_path))
-    spec, world = written.stdout.split()
+    chain, world = written.stdout.split()
+    spec = tmp_path / "twice.ltl"
+    spec.write_text(f"({Path(chain).read_text().splitlines()[-1]}) & G (PickUp[2] -> x >= 0)\n")
     done = run_itmp("plan", spec, world, "--solver", "cbc", "--time-limit", "2", "--format", "json")
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["status"] == "feasible"
