@@ -32,9 +32,12 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs /proc to find the solver process")
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_during_a_cbc_solve_ends_the_solver_and_removes_its_files(tmp_path: Path, signum, code) -> None:
-    # pickdrop-2: CBC keeps searching for minutes, so it is surely running when the signal comes.
+    # pickdrop-2 with a second PickUp[2] atom (object 2 may be picked up twice, so the chain bound skips its
+    # pick-up): CBC keeps searching for minutes, so it is surely running when the signal comes.
     written = run_itmp("bench", "--family", "pickdrop", "--sizes", "2", "--write-scenarios", str(tmp_path / "in"))
-    spec, world = written.stdout.split()
+    chain, world = written.stdout.split()
+    spec = tmp_path / "in" / "twice.ltl"
+    spec.write_text(f"({Path(chain).read_text().splitlines()[-1]}) & G (PickUp[2] -> x >= 0)\n")
     temp = tmp_path / "temp"
     temp.mkdir()
     env = {**os.environ, "TMPDIR": str(temp), "TMP": str(temp)}
