@@ -1,6 +1,6 @@
 """Tasks in no fixed order: the best order over exact leg lengths, by dynamic programming over what is done.
 
-Which missions: conjunctions (any other conjuncts beside) with at least two visits from conjuncts of the forms
+Which missions: conjunctions (any other conjuncts beside) with at least two conjuncts of the forms
 
 - ``F T``, where T is ``GoTo(p)``, ``GoHome``, ``PickUp[j]`` or ``DropOff[j, t]``;
 - a job ``F (PickUp[j] & F DropOff[j, t])``, also written ``PickUp[j] U DropOff[j, t]`` (under ``F`` or not);
@@ -35,14 +35,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..spec import ast
 from ..spec.handling import pickup_limits
 from ..world import World
-from .fleet import grid_distances, task_sequences
 from .geometry import Pt, free
+
+if TYPE_CHECKING:
+    import numpy as np
 
 MAX_STATES = 120_000
 """The most sets of visits (counted as in ``_state_count``) the dynamic programme takes on: 12 jobs, home and a
@@ -75,12 +76,12 @@ class Tour:
 
 def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
     """The visits of a conjunction of tasks in no fixed order (module docstring), or None when the mission
-    has fewer than two of them, an object dropped at two places, or more states than MAX_STATES."""
-    sequences = task_sequences(formula)
-    if sequences is None:
-        return None
+    has fewer than two such conjuncts or visits, an object dropped at two places, or more states than MAX_STATES."""
     limits = pickup_limits(formula)
-    shapes = [s for s in map(_shape, sequences[0]) if s is not None]
+    sequences = [_sequence(c) for c in ast.conjuncts(formula)]
+    shapes = [s for s in map(_shape, filter(None, sequences)) if s is not None]
+    if len(shapes) < 2:
+        return None  # one conjunct orders its own tasks: nothing to order (a chain is bounds.py's)
     visits: list[Visit] = []
     index: dict[tuple, int] = {}
     after: dict[int, set[int]] = {}
@@ -145,6 +146,31 @@ def _shape(tasks: list[ast.Task]) -> tuple[list[ast.Task], bool] | None:
     return None
 
 
+def _sequence(f: ast.Formula) -> list[ast.Task] | None:
+    """The tasks a conjunct forces, in the order it forces them: ``F T``, ``F (T & F ψ)``, ``T U ψ`` (the
+    forms fleet.task_sequences reads, kept here without its numpy: a plan the geometry settles loads none)."""
+    match f:
+        case ast.Eventually(arg, None):
+            return _later(arg)
+        case ast.Until(left, right, None) if isinstance(left, ast.Task):
+            rest = _later(right)
+            return None if rest is None else [left, *rest]
+    return None
+
+
+def _later(f: ast.Formula) -> list[ast.Task] | None:
+    """The tasks ``f`` forces from now on, in order: a task now, then the rest at later instants."""
+    match f:
+        case ast.Task():
+            return [f]
+        case ast.Eventually(arg, None):
+            return _later(arg)
+        case ast.Until(left, right, None) | ast.And(left, ast.Eventually(right, None)) if isinstance(left, ast.Task):
+            rest = _later(right)
+            return None if rest is None else [left, *rest]
+    return None
+
+
 def _key(task: ast.Task) -> tuple:
     """What makes two tasks one visit: a place, home, an object's pick-up, an object's drop-off."""
     match task:
@@ -183,6 +209,10 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
     reaches them all. Held objects (Visit.held; with ``one_object``, every dropped object) go from their
     pick-up to their drop-off with only go-to visits between (module docstring). A pick-up of an object no
     visit drops leaves the hands free: the plan may set it down where it took it up."""
+    import numpy as np
+
+    from .fleet import grid_distances
+
     obstacles = [r for _, r in world.inflated_obstacles()]
     start = (float(world.robot.start[0]), float(world.robot.start[1]))
     if not free(start, world.workspace, obstacles):
@@ -261,6 +291,8 @@ def _bits(indices: tuple[int, ...]) -> int:
 def _min_plus(cost: np.ndarray, legs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For every state s and column q of ``legs``, the least ``cost[s, p] + legs[p, q]`` over p, and that p
     (the first on a tie). One pass per point p over the states that end there: most states end at few points."""
+    import numpy as np
+
     reach = np.full((len(cost), legs.shape[1]), math.inf)
     origin = np.zeros(reach.shape, dtype=np.int64)
     for p in range(cost.shape[1]):
