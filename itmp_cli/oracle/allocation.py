@@ -24,6 +24,7 @@ import numpy as np
 from ..check.verify import verify_plan
 from ..plan import Objective, Primitive, Waypoint, manhattan_length
 from ..spec import ast
+from ..spec.sequences import task_sequences
 from ..world import Pt, Robot, World, normalise_heading
 from .cover import MAX_EXACT, Events, best_split, partition_bound, path_cover_bound
 from .firstplan import geometric_plan
@@ -43,49 +44,6 @@ class Allocation:
 
 
 # --------------------------------------------------------------------------- which missions
-
-
-def task_sequences(formula: ast.Formula) -> tuple[list[list[ast.Task]], bool] | None:
-    """The tasks of each conjunct that forces some, in the order it forces them (instants never
-    decreasing), and whether another conjunct was left out; None when no conjunct forces a task."""
-    found, other = [], False
-    for part in ast.conjuncts(formula):
-        tasks = _top(part)
-        if tasks is None:
-            other = True
-        else:
-            found.append(tasks)
-    return (found, other) if found else None
-
-
-def _top(f: ast.Formula) -> list[ast.Task] | None:
-    """A conjunct's tasks, evaluated at instant 0 (a bare task there can never hold: not recognised)."""
-    match f:
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
-    return None
-
-
-def _later(f: ast.Formula) -> list[ast.Task] | None:
-    """The tasks ``f`` forces at some instant from now on, in order: a task now, then the rest later."""
-    match f:
-        case ast.Task():
-            return [f]
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
-        case ast.And(left, ast.Eventually(arg, None)) if isinstance(left, ast.Task):
-            rest = _later(arg)
-            return None if rest is None else [left, *rest]
-        case ast.And(ast.Eventually(arg, None), right) if isinstance(right, ast.Task):
-            rest = _later(arg)
-            return None if rest is None else [right, *rest]
-    return None
 
 
 # --------------------------------------------------------------------------- the first plan

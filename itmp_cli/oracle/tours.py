@@ -25,7 +25,7 @@ precedence. When every job is held, the cheapest order is one a one-object robot
 accepts it for the whole mission, it is globally optimal with no solver.
 
 The dynamic programme's states are (visits done, the held object in hand, last point), processed by the
-number of visits done; per layer, one min-plus product over the exact distance table (fleet.grid_distances:
+number of visits done; per layer, one min-plus product over the exact distance table (legs.grid_distances:
 scipy's Dijkstra over the Hanan grid) gives every next point of every state at once, in numpy. Held jobs keep
 the states few: 8 jobs, home and 3 go-tos have 20 480 sets of visits. Polygons are left out of the legs (as
 fewer obstacles, a bound still), so there the first plan, which goes round them, may be longer.
@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 
 from ..spec import ast
 from ..spec.handling import pickup_limits
+from ..spec.sequences import forced_tasks
 from ..world import World
 from .geometry import Pt, free
 
@@ -78,7 +79,7 @@ def unordered_visits(formula: ast.Formula, world: World) -> list[Visit] | None:
     """The visits of a conjunction of tasks in no fixed order (module docstring), or None when the mission
     has fewer than two such conjuncts or visits, an object dropped at two places, or more states than MAX_STATES."""
     limits = pickup_limits(formula)
-    sequences = [_sequence(c) for c in ast.conjuncts(formula)]
+    sequences = [forced_tasks(c) for c in ast.conjuncts(formula)]
     shapes = [s for s in map(_shape, filter(None, sequences)) if s is not None]
     if len(shapes) < 2:
         return None  # one conjunct orders its own tasks: nothing to order (a chain is bounds.py's)
@@ -146,31 +147,6 @@ def _shape(tasks: list[ast.Task]) -> tuple[list[ast.Task], bool] | None:
     return None
 
 
-def _sequence(f: ast.Formula) -> list[ast.Task] | None:
-    """The tasks a conjunct forces, in the order it forces them: ``F T``, ``F (T & F ψ)``, ``T U ψ`` (the
-    forms fleet.task_sequences reads, kept here without its numpy: a plan the geometry settles loads none)."""
-    match f:
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
-    return None
-
-
-def _later(f: ast.Formula) -> list[ast.Task] | None:
-    """The tasks ``f`` forces from now on, in order: a task now, then the rest at later instants."""
-    match f:
-        case ast.Task():
-            return [f]
-        case ast.Eventually(arg, None):
-            return _later(arg)
-        case ast.Until(left, right, None) | ast.And(left, ast.Eventually(right, None)) if isinstance(left, ast.Task):
-            rest = _later(right)
-            return None if rest is None else [left, *rest]
-    return None
-
-
 def _key(task: ast.Task) -> tuple:
     """What makes two tasks one visit: a place, home, an object's pick-up, an object's drop-off."""
     match task:
@@ -211,7 +187,7 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
     visit drops leaves the hands free: the plan may set it down where it took it up."""
     import numpy as np
 
-    from .fleet import grid_distances
+    from .legs import grid_distances
 
     obstacles = [r for _, r in world.inflated_obstacles()]
     start = (float(world.robot.start[0]), float(world.robot.start[1]))
