@@ -66,8 +66,11 @@ class _Worker:
         self.job: Job | None = None
 
     def give(self, job: Job) -> None:
+        """Hand the worker a job. One that died since its last answer cannot take it (a broken pipe): the
+        job stays its own, and the death, seen by its sentinel, puts the job back in the queue."""
         self.job = job
-        self.conn.send(job)
+        with contextlib.suppress(OSError):
+            self.conn.send(job)
 
     def stop(self, gently: bool) -> None:
         """Ask an idle worker to leave; end a busy one (or one that does not leave) with SIGTERM, then SIGKILL."""
