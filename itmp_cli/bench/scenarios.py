@@ -240,6 +240,22 @@ SPREAD = 800
 
 def pickdrop(objects: int) -> Scenario:
     """Pick up each of ``objects`` objects and drop it at its own target, in order, then go home."""
+    chain = [f"PickUp[{j}] U DropOff[{j}, t{j}]" for j in range(1, objects + 1)]
+    mission = " U ".join([*chain, "GoHome"]) + "\n"
+    return Scenario("pickdrop", objects, f"pickdrop-{objects}", mission, _pickdrop_world(objects))
+
+
+def pickdrop_any(objects: int) -> Scenario:
+    """The world of ``pickdrop``, each object to its own target in any order, and home (at any time: the
+    robot may pass home on its way); the order is the planner's to find."""
+    jobs = [f"F (PickUp[{j}] & F DropOff[{j}, t{j}])" for j in range(1, objects + 1)]
+    mission = " & ".join([*jobs, "F GoHome"]) + "\n"
+    return Scenario("pickdrop-any", objects, f"pickdrop-any-{objects}", mission, _pickdrop_world(objects))
+
+
+def _pickdrop_world(objects: int) -> dict[str, Any]:
+    """The room of two walls with ``objects`` objects and as many targets at seeded places, each with all
+    four approach poses free and at least SPREAD from every other."""
     if not 1 <= objects <= 20:
         raise InputError(f"pickdrop needs 1 to 20 objects, got {objects}")
     rng = random.Random(SEED + objects)
@@ -260,9 +276,7 @@ def pickdrop(objects: int) -> Scenario:
     world = _room_world(ROOM, ROOM, start=list(PICKDROP_HOME), obstacles=copy.deepcopy(list(PICKDROP_OBSTACLES)))
     world["objects"] = [{"id": j, "position": p} for j, p in enumerate(positions, start=1)]
     world["locations"] = {f"t{j}": t for j, t in enumerate(targets, start=1)}
-    chain = [f"PickUp[{j}] U DropOff[{j}, t{j}]" for j in range(1, objects + 1)]
-    mission = " U ".join([*chain, "GoHome"]) + "\n"
-    return Scenario("pickdrop", objects, f"pickdrop-{objects}", mission, world)
+    return world
 
 
 def _in_front_of(p: tuple[int, int], heading: float) -> tuple[float, float]:
@@ -330,6 +344,7 @@ FAMILIES: dict[str, Callable[[int], Scenario]] = {
     "maze": maze,
     "clutter": clutter,
     "pickdrop": pickdrop,
+    "pickdrop-any": pickdrop_any,
     "fleet": fleet,
 }
 

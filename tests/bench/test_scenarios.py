@@ -22,6 +22,7 @@ SIZES = {
     "maze": [2, 3, 6],
     "clutter": [0, 10, 160],
     "pickdrop": [1, 3, 5],
+    "pickdrop-any": [2, 3],
     "fleet": [11, 22, 36],
 }
 INSTANCES = [(family, size) for family, sizes in SIZES.items() for size in sizes]
