@@ -8,6 +8,7 @@ out and rerun it with ``itmp plan``. The seeds are fixed, so an instance is the 
 from __future__ import annotations
 
 import copy
+import math
 import random
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ import yaml
 from ..errors import InputError
 from ..io_util import write_atomic
 from ..oracle.geometry import free, manhattan_shortest_path
-from ..world import Interval, Rect, pose_offset
+from ..world import ConvexPolygon, Interval, Rect, convex_hull, pose_offset
 
 ROOM = 10_000
 """Side of the square room of the passages, clutter and pickdrop families (mm)."""
@@ -321,6 +322,82 @@ def fleet(size: int) -> Scenario:
     return Scenario("fleet", size, f"fleet-{robots}-{tasks}", mission, world)
 
 
+# --------------------------------------------------------------------------- polygons
+
+POLYGON_BOXES = (
+    {"name": "rack_a", "x": [1500, 2500], "y": [6500, 7000]},
+    {"name": "rack_b", "x": [7500, 8500], "y": [3000, 3500]},
+)
+"""Two fixed rectangles beside the polygons, so a polygon world is no polygon alone."""
+POLYGON_HOME = (500, 500)
+
+
+def polygons(size: int) -> Scenario:
+    """``P`` seeded convex polygons with slanted edges and ``V`` points to visit in any order
+    (``F GoTo(p1) & ... & F GoTo(pV)``) in a 10 m room with two racks; ``size`` is the two digits ``PV``
+    (``polygons 16``: one polygon, six points). A slanted edge takes the model off CP-SAT's integer grid,
+    so ``auto`` picks another solver here (README, "Which solver")."""
+    count, visits = divmod(size, 10)
+    if not (1 <= count <= 3 and 1 <= visits <= 9):
+        raise InputError(f"polygons needs size PV: P in 1..3 polygons and V in 1..9 points, got {size}")
+    rng = random.Random(SEED + 11 * size)
+    workspace = _rect([0, ROOM], [0, ROOM])
+    obstacles: list[dict[str, Any]] = copy.deepcopy(list(POLYGON_BOXES))
+    shapes: list[Rect | ConvexPolygon] = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in POLYGON_BOXES]
+    while len(obstacles) < len(POLYGON_BOXES) + count:
+        polygon = _slanted_polygon(rng)
+        grown = polygon.inflated(CLEARANCE)
+        lo_x, hi_x, lo_y, hi_y = grown.box
+        apart = all(_boxes_apart(grown.box, _bounds(shape), CLEARANCE) for shape in shapes)
+        if apart and not grown.strictly_contains(POLYGON_HOME) and 0 < lo_x and hi_x < ROOM and 0 < lo_y and hi_y < ROOM:
+            shapes.append(grown)
+            obstacles.append(
+                {"name": f"poly{len(shapes) - len(POLYGON_BOXES)}", "polygon": [[int(x), int(y)] for x, y in polygon.vertices]}
+            )
+    taken: list[tuple[int, int]] = [POLYGON_HOME]
+    points = []
+    while len(points) < visits:
+        p = (rng.randrange(5, 96) * 100, rng.randrange(5, 96) * 100)
+        clear = all(abs(p[0] - q[0]) + abs(p[1] - q[1]) >= 2 * SPREAD for q in taken)
+        if clear and free(p, workspace, shapes) and manhattan_shortest_path(POLYGON_HOME, p, workspace, shapes) is not None:
+            taken.append(p)
+            points.append(list(p))
+    world = _room_world(ROOM, ROOM, start=list(POLYGON_HOME), obstacles=obstacles)
+    world["locations"] = {f"p{i}": p for i, p in enumerate(points, start=1)}
+    mission = " & ".join(f"F GoTo(p{i})" for i in range(1, visits + 1)) + "\n"
+    return Scenario("polygons", size, f"polygons-{count}-{visits}", mission, world)
+
+
+def _slanted_polygon(rng: random.Random) -> ConvexPolygon:
+    """A convex polygon of 3 to 6 vertices on a circle of radius 800 to 1600 mm, turned by a random angle,
+    vertices rounded to 10 mm; drawn again until some edge is slanted."""
+    while True:
+        centre = (rng.randrange(20, 81) * 100, rng.randrange(20, 81) * 100)
+        radius, corners, turn = rng.uniform(800, 1600), rng.randrange(3, 7), rng.uniform(0, 2 * math.pi)
+        points = [
+            (
+                float(_round10(centre[0] + radius * math.cos(turn + 2 * math.pi * k / corners))),
+                float(_round10(centre[1] + radius * math.sin(turn + 2 * math.pi * k / corners))),
+            )
+            for k in range(corners)
+        ]
+        hull = convex_hull(points)
+        if len(hull) >= 3:
+            polygon = ConvexPolygon(hull)
+            if not polygon.axis_aligned:
+                return polygon
+
+
+def _bounds(shape: Rect | ConvexPolygon) -> tuple[float, float, float, float]:
+    """The bounding box (x_lo, x_hi, y_lo, y_hi) of a rectangle or a polygon."""
+    return shape.box if isinstance(shape, ConvexPolygon) else (shape.x.lo, shape.x.hi, shape.y.lo, shape.y.hi)
+
+
+def _boxes_apart(a: tuple[float, float, float, float], b: tuple[float, float, float, float], gap: float) -> bool:
+    """Whether two bounding boxes (x_lo, x_hi, y_lo, y_hi) are at least ``gap`` apart along some axis."""
+    return a[1] + gap <= b[0] or b[1] + gap <= a[0] or a[3] + gap <= b[2] or b[3] + gap <= a[2]
+
+
 # --------------------------------------------------------------------------- shared
 
 
@@ -331,6 +408,7 @@ FAMILIES: dict[str, Callable[[int], Scenario]] = {
     "clutter": clutter,
     "pickdrop": pickdrop,
     "fleet": fleet,
+    "polygons": polygons,
 }
 
 

@@ -23,6 +23,7 @@ SIZES = {
     "clutter": [0, 10, 160],
     "pickdrop": [1, 3, 5],
     "fleet": [11, 22, 36],
+    "polygons": [13, 16, 39],
 }
 INSTANCES = [(family, size) for family, sizes in SIZES.items() for size in sizes]
 
@@ -102,7 +103,9 @@ def test_pickdrop_poses_are_free(objects: int) -> None:
             assert free(pose, world.workspace, _obstacles(world)), (obj, place, pose)
 
 
-@pytest.mark.parametrize("family, size", [("passages", 0), ("passages", 14), ("maze", 1), ("pickdrop", 0)])
+@pytest.mark.parametrize(
+    "family, size", [("passages", 0), ("passages", 14), ("maze", 1), ("pickdrop", 0), ("polygons", 10), ("polygons", 41)]
+)
 def test_sizes_a_family_cannot_make_are_input_errors(family: str, size: int) -> None:
     with pytest.raises(InputError):
         scenarios.generate(family, size)
@@ -113,3 +116,25 @@ def test_small_instances_plan_with_cbc(family: str, size: int) -> None:
     scenario = scenarios.FAMILIES[family](size)
     plan = Planner(ast.Mission(parse_formula(scenario.mission)), _world(scenario), Request(solver="cbc", time_limit=30)).plan()
     assert plan.verified and plan.status == "optimal"
+
+
+@pytest.mark.parametrize("size", [13, 26, 39])
+def test_polygons_are_slanted_and_every_point_is_free_and_reachable(size: int) -> None:
+    scenario = scenarios.polygons(size)
+    world = _world(scenario)
+    count, visits = divmod(size, 10)
+    grown = [polygon for _, polygon in world.inflated_polygons()]
+    assert len(grown) == count and all(not polygon.axis_aligned for polygon in grown)
+    assert scenario.mission == " & ".join(f"F GoTo(p{i})" for i in range(1, visits + 1)) + "\n"
+    shapes = _obstacles(world) + grown
+    for i in range(1, visits + 1):
+        point = world.locations[f"p{i}"]
+        assert free(point, world.workspace, shapes), point
+        assert manhattan_shortest_path(world.robot.start, point, world.workspace, shapes) is not None, point
+
+
+def test_a_small_polygon_instance_plans_and_is_checked() -> None:
+    scenario = scenarios.polygons(13)
+    request = Request(always_solve=True, time_limit=30)
+    plan = Planner(ast.Mission(parse_formula(scenario.mission)), _world(scenario), request).plan()
+    assert plan.verified and plan.status == "optimal" and plan.solver == "z3"
