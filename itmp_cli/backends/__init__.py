@@ -135,23 +135,42 @@ def exporter(solver: str, suffix: str) -> Backend:
     return backend
 
 
-AUTO_CHOICES = ("cpsat", "highs")
-"""The solvers ``choose`` picks from."""
+AUTO_CHOICES = ("cpsat", "z3", "highs")
+"""The solvers ``choose`` picks from; the last takes every model (the planner's fallback)."""
 
 
 def choose(model: Model) -> tuple[str, str]:
     """The rule of ``--solver auto`` for a model: (solver name, why), the same for the same model.
 
     CP-SAT where it solves the model exactly (every grid-exact model whose numbers fit its integer
-    grid: go-to and pick-and-drop missions, difference constraints); HiGHS otherwise (Euclidean
-    objectives, relations over several coordinates). docs/benchmarks.md has the measurements.
+    grid: go-to and pick-and-drop missions, difference constraints). Among the rest, Z3 where every
+    coefficient is a short decimal (slanted polygon edges, relations over several coordinates): it
+    solves in exact rationals, which stay small then. HiGHS where some coefficient is not (Euclidean
+    cuts' cosines, the chance tangents' slopes), which would make Z3's rationals long and its search
+    slow. docs/benchmarks.md has the measurements.
     """
     from .cpsat import decline_reason
 
     reason = decline_reason(model)
     if reason is None:
         return "cpsat", "an exact integer model"
-    return "highs", f"CP-SAT declines the model: {reason}"
+    long = _long_coefficient(model)
+    if long is None:
+        return "z3", f"CP-SAT declines the model: {reason}; every coefficient is a short decimal, which Z3 solves exactly"
+    return "highs", f"CP-SAT declines the model: {reason}; {long}, too long a number for Z3's exact rationals"
+
+
+def _long_coefficient(model: Model) -> str | None:
+    """The first coefficient of the model (rows, implications, objective) that is no decimal of at most
+    six places, as a phrase; None when there is none."""
+    from .cpsat import MAX_EXPONENT, _decimal
+
+    rows = [c.expr for c in model.constraints] + [i.constraint.expr for i in model.implications] + [model.objective]
+    for expr in rows:
+        for v, c in expr.terms:
+            if _decimal(c) is None:
+                return f"the coefficient {c!r} of {v.name} has more than {MAX_EXPONENT} decimal places"
+    return None
 
 
 def available_solvers() -> list[tuple[str, str]]:
