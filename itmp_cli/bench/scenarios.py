@@ -8,7 +8,6 @@ out and rerun it with ``itmp plan``. The seeds are fixed, so an instance is the 
 from __future__ import annotations
 
 import copy
-import math
 import random
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,7 +19,8 @@ import yaml
 from ..errors import InputError
 from ..io_util import write_atomic
 from ..oracle.geometry import free, manhattan_shortest_path
-from ..world import ConvexPolygon, Interval, Rect, convex_hull, pose_offset
+from ..world import ConvexPolygon, Rect
+from .drawing import bounds, boxes_apart, in_front_of, obstacle, rect, room_world, round10, slanted_polygon
 
 ROOM = 10_000
 """Side of the square room of the passages, clutter and pickdrop families (mm)."""
@@ -79,9 +79,9 @@ def passages(walls: int) -> Scenario:
     for i in range(1, walls + 1):
         x = round(i * spacing)
         y = [0, ROOM - GAP] if i % 2 else [GAP, ROOM]
-        obstacles.append(_obstacle(f"wall{i}", [x - WALL_THICKNESS // 2, x + WALL_THICKNESS // 2], y))
+        obstacles.append(obstacle(f"wall{i}", [x - WALL_THICKNESS // 2, x + WALL_THICKNESS // 2], y))
     margin = min(500, round(spacing / 2))
-    world = _room_world(ROOM, ROOM, start=[margin, ROOM // 2], obstacles=obstacles)
+    world = room_world(ROOM, ROOM, robot_size=ROBOT_SIZE, start=[margin, ROOM // 2], obstacles=obstacles)
     world["locations"] = {"goal": [ROOM - margin, ROOM // 2]}
     return Scenario("passages", walls, f"passages-{walls}", "F GoTo(goal)\n", world)
 
@@ -101,12 +101,12 @@ def maze(side: int) -> Scenario:
     for line in range(1, side):  # the border line x = line·CELL between columns line-1 and line, and likewise in y
         for first, last in _runs([(line - 1, j) not in carved.get((line, j), ()) for j in range(side)]):
             x = line * CELL
-            obstacles.append(_obstacle(f"v{line}_{first}", _thin(x), _span(first, last, extent)))
+            obstacles.append(obstacle(f"v{line}_{first}", _thin(x), _span(first, last, extent)))
         for first, last in _runs([(i, line - 1) not in carved.get((i, line), ()) for i in range(side)]):
             y = line * CELL
-            obstacles.append(_obstacle(f"h{line}_{first}", _span(first, last, extent), _thin(y)))
+            obstacles.append(obstacle(f"h{line}_{first}", _span(first, last, extent), _thin(y)))
     centre = CELL // 2
-    world = _room_world(extent, extent, start=[centre, centre], obstacles=obstacles)
+    world = room_world(extent, extent, robot_size=ROBOT_SIZE, start=[centre, centre], obstacles=obstacles)
     world["locations"] = {"goal": [extent - centre, extent - centre]}
     return Scenario("maze", side, f"maze-{side}", "F GoTo(goal)\n", world)
 
@@ -163,16 +163,16 @@ def clutter(count: int) -> Scenario:
     """``count`` seeded random rectangles between two corners, redrawn until the goal is reachable."""
     if count < 0:
         raise InputError(f"clutter needs a non-negative number of rectangles, got {count}")
-    workspace = _rect([0, ROOM], [0, ROOM])
+    workspace = rect([0, ROOM], [0, ROOM])
     for attempt in range(REDRAWS):
         rng = random.Random(SEED + 1000 * count + attempt)
         obstacles = [_clutter_rectangle(rng, count, f"box{i + 1}") for i in range(count)]
-        inflated = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in obstacles]
+        inflated = [rect(o["x"], o["y"]).inflated(CLEARANCE) for o in obstacles]
         if manhattan_shortest_path(CLUTTER_START, CLUTTER_GOAL, workspace, inflated) is not None:
             break
     else:
         raise InputError(f"no reachable clutter instance of {count} rectangles within {REDRAWS} seeds")
-    world = _room_world(ROOM, ROOM, start=list(CLUTTER_START), obstacles=obstacles)
+    world = room_world(ROOM, ROOM, robot_size=ROBOT_SIZE, start=list(CLUTTER_START), obstacles=obstacles)
     world["locations"] = {"goal": list(CLUTTER_GOAL)}
     return Scenario("clutter", count, f"clutter-{count}", "F GoTo(goal)\n", world)
 
@@ -185,17 +185,13 @@ def _clutter_rectangle(rng: random.Random, count: int, name: str) -> dict[str, A
     """
     typical = min(1500.0, 3000.0 / max(count, 1) ** 0.5)
     while True:
-        width = _round10(rng.uniform(0.5, 1.5) * typical)
-        height = _round10(rng.uniform(0.5, 1.5) * typical)
-        x_lo = _round10(rng.uniform(0, ROOM - width))
-        y_lo = _round10(rng.uniform(0, ROOM - height))
-        keep_out = _rect([x_lo, x_lo + width], [y_lo, y_lo + height]).inflated(CLEARANCE + 100)
+        width = round10(rng.uniform(0.5, 1.5) * typical)
+        height = round10(rng.uniform(0.5, 1.5) * typical)
+        x_lo = round10(rng.uniform(0, ROOM - width))
+        y_lo = round10(rng.uniform(0, ROOM - height))
+        keep_out = rect([x_lo, x_lo + width], [y_lo, y_lo + height]).inflated(CLEARANCE + 100)
         if not keep_out.contains(CLUTTER_START) and not keep_out.contains(CLUTTER_GOAL):
-            return _obstacle(name, [x_lo, x_lo + width], [y_lo, y_lo + height])
-
-
-def _round10(value: float) -> int:
-    return max(10, int(round(value / 10)) * 10)
+            return obstacle(name, [x_lo, x_lo + width], [y_lo, y_lo + height])
 
 
 # --------------------------------------------------------------------------- sprawl
@@ -219,12 +215,12 @@ def sprawl(count: int) -> Scenario:
     rng = random.Random(SEED + 7 + count)
     obstacles = []
     while len(obstacles) < count:
-        x_lo = _round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
-        y_lo = _round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
-        keep_out = _rect([x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]).inflated(CLEARANCE + 100)
+        x_lo = round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
+        y_lo = round10(rng.uniform(0, SPRAWL_SIDE - SPRAWL_BOX))
+        keep_out = rect([x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]).inflated(CLEARANCE + 100)
         if not keep_out.contains(SPRAWL_START) and not keep_out.contains(SPRAWL_GOAL):
-            obstacles.append(_obstacle(f"box{len(obstacles) + 1}", [x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]))
-    world = _room_world(SPRAWL_SIDE, SPRAWL_SIDE, start=list(SPRAWL_START), obstacles=obstacles)
+            obstacles.append(obstacle(f"box{len(obstacles) + 1}", [x_lo, x_lo + SPRAWL_BOX], [y_lo, y_lo + SPRAWL_BOX]))
+    world = room_world(SPRAWL_SIDE, SPRAWL_SIDE, robot_size=ROBOT_SIZE, start=list(SPRAWL_START), obstacles=obstacles)
     return Scenario("sprawl", count, f"sprawl-{count}", f"F GoTo({SPRAWL_GOAL[0]}, {SPRAWL_GOAL[1]})\n", world)
 
 
@@ -260,30 +256,26 @@ def _pickdrop_world(objects: int) -> dict[str, Any]:
     if not 1 <= objects <= 20:
         raise InputError(f"pickdrop needs 1 to 20 objects, got {objects}")
     rng = random.Random(SEED + objects)
-    workspace = _rect([0, ROOM], [0, ROOM])
-    inflated = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in PICKDROP_OBSTACLES]
+    workspace = rect([0, ROOM], [0, ROOM])
+    inflated = [rect(o["x"], o["y"]).inflated(CLEARANCE) for o in PICKDROP_OBSTACLES]
     taken: list[tuple[int, int]] = [PICKDROP_HOME]
 
     def draw() -> list[int]:
         while True:
             p = (rng.randrange(5, 96) * 100, rng.randrange(5, 96) * 100)
             clear = all(abs(p[0] - q[0]) + abs(p[1] - q[1]) >= SPREAD for q in taken)
-            if clear and all(free(_in_front_of(p, h), workspace, inflated) for h in (0, 90, 180, 270)):
+            if clear and all(free(in_front_of(p, h, ROBOT_SIZE), workspace, inflated) for h in (0, 90, 180, 270)):
                 taken.append(p)
                 return list(p)
 
     positions = [draw() for _ in range(objects)]
     targets = [draw() for _ in range(objects)]
-    world = _room_world(ROOM, ROOM, start=list(PICKDROP_HOME), obstacles=copy.deepcopy(list(PICKDROP_OBSTACLES)))
+    world = room_world(
+        ROOM, ROOM, robot_size=ROBOT_SIZE, start=list(PICKDROP_HOME), obstacles=copy.deepcopy(list(PICKDROP_OBSTACLES))
+    )
     world["objects"] = [{"id": j, "position": p} for j, p in enumerate(positions, start=1)]
     world["locations"] = {f"t{j}": t for j, t in enumerate(targets, start=1)}
     return world
-
-
-def _in_front_of(p: tuple[int, int], heading: float) -> tuple[float, float]:
-    """The reference point of the robot facing ``p`` with ``heading``."""
-    dx, dy = pose_offset(ROBOT_SIZE, heading)
-    return (p[0] - dx, p[1] - dy)
 
 
 # --------------------------------------------------------------------------- fleet
@@ -301,22 +293,22 @@ def fleet(size: int) -> Scenario:
     if not (1 <= robots <= len(FLEET_STARTS) and 1 <= tasks <= 9):
         raise InputError(f"fleet needs size RM: R in 1..{len(FLEET_STARTS)} robots and M in 1..9 tasks, got {size}")
     rng = random.Random(SEED + 7 * size)
-    workspace = _rect([0, ROOM], [0, ROOM])
+    workspace = rect([0, ROOM], [0, ROOM])
     starts = [list(p) for p in FLEET_STARTS[:robots]]
     taken: list[tuple[int, int]] = [tuple(p) for p in starts]
     obstacles: list[dict[str, Any]] = []
     while len(obstacles) < FLEET_CLUTTER:
         box = _clutter_rectangle(rng, FLEET_CLUTTER, f"box{len(obstacles) + 1}")
-        room = _rect(box["x"], box["y"]).inflated(CLEARANCE + ROBOT_SIZE)
+        room = rect(box["x"], box["y"]).inflated(CLEARANCE + ROBOT_SIZE)
         if not any(room.contains(p) for p in taken):
             obstacles.append(box)
-    inflated = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in obstacles]
+    inflated = [rect(o["x"], o["y"]).inflated(CLEARANCE) for o in obstacles]
 
     def draw() -> list[int]:
         while True:
             p = (rng.randrange(10, 91) * 100, rng.randrange(10, 91) * 100)
             clear = all(abs(p[0] - q[0]) + abs(p[1] - q[1]) >= 2 * SPREAD for q in taken)
-            fronts = [_in_front_of(p, h) for h in (0, 90, 180, 270)]
+            fronts = [in_front_of(p, h, ROBOT_SIZE) for h in (0, 90, 180, 270)]
             reachable = all(
                 free(f, workspace, inflated) and manhattan_shortest_path(tuple(starts[0]), f, workspace, inflated) is not None
                 for f in fronts
@@ -327,7 +319,7 @@ def fleet(size: int) -> Scenario:
 
     positions = [draw() for _ in range(tasks)]
     targets = [draw() for _ in range(tasks)]
-    world = _room_world(ROOM, ROOM, start=starts[0], obstacles=obstacles)
+    world = room_world(ROOM, ROOM, robot_size=ROBOT_SIZE, start=starts[0], obstacles=obstacles)
     del world["robot"]
     world["robots"] = [{"id": f"r{i}", "start": p, "heading": 0, "size": ROBOT_SIZE} for i, p in enumerate(starts, start=1)]
     world["objects"] = [{"id": j, "position": p} for j, p in enumerate(positions, start=1)]
@@ -355,14 +347,14 @@ def polygons(size: int) -> Scenario:
     if not (1 <= count <= 3 and 1 <= visits <= 9):
         raise InputError(f"polygons needs size PV: P in 1..3 polygons and V in 1..9 points, got {size}")
     rng = random.Random(SEED + 11 * size)
-    workspace = _rect([0, ROOM], [0, ROOM])
+    workspace = rect([0, ROOM], [0, ROOM])
     obstacles: list[dict[str, Any]] = copy.deepcopy(list(POLYGON_BOXES))
-    shapes: list[Rect | ConvexPolygon] = [_rect(o["x"], o["y"]).inflated(CLEARANCE) for o in POLYGON_BOXES]
+    shapes: list[Rect | ConvexPolygon] = [rect(o["x"], o["y"]).inflated(CLEARANCE) for o in POLYGON_BOXES]
     while len(obstacles) < len(POLYGON_BOXES) + count:
-        polygon = _slanted_polygon(rng)
+        polygon = slanted_polygon(rng)
         grown = polygon.inflated(CLEARANCE)
         lo_x, hi_x, lo_y, hi_y = grown.box
-        apart = all(_boxes_apart(grown.box, _bounds(shape), CLEARANCE) for shape in shapes)
+        apart = all(boxes_apart(grown.box, bounds(shape), CLEARANCE) for shape in shapes)
         if apart and not grown.strictly_contains(POLYGON_HOME) and 0 < lo_x and hi_x < ROOM and 0 < lo_y and hi_y < ROOM:
             shapes.append(grown)
             obstacles.append(
@@ -376,40 +368,10 @@ def polygons(size: int) -> Scenario:
         if clear and free(p, workspace, shapes) and manhattan_shortest_path(POLYGON_HOME, p, workspace, shapes) is not None:
             taken.append(p)
             points.append(list(p))
-    world = _room_world(ROOM, ROOM, start=list(POLYGON_HOME), obstacles=obstacles)
+    world = room_world(ROOM, ROOM, robot_size=ROBOT_SIZE, start=list(POLYGON_HOME), obstacles=obstacles)
     world["locations"] = {f"p{i}": p for i, p in enumerate(points, start=1)}
     mission = " & ".join(f"F GoTo(p{i})" for i in range(1, visits + 1)) + "\n"
     return Scenario("polygons", size, f"polygons-{count}-{visits}", mission, world)
-
-
-def _slanted_polygon(rng: random.Random) -> ConvexPolygon:
-    """A convex polygon of 3 to 6 vertices on a circle of radius 800 to 1600 mm, turned by a random angle,
-    vertices rounded to 10 mm; drawn again until some edge is slanted."""
-    while True:
-        centre = (rng.randrange(20, 81) * 100, rng.randrange(20, 81) * 100)
-        radius, corners, turn = rng.uniform(800, 1600), rng.randrange(3, 7), rng.uniform(0, 2 * math.pi)
-        points = [
-            (
-                float(_round10(centre[0] + radius * math.cos(turn + 2 * math.pi * k / corners))),
-                float(_round10(centre[1] + radius * math.sin(turn + 2 * math.pi * k / corners))),
-            )
-            for k in range(corners)
-        ]
-        hull = convex_hull(points)
-        if len(hull) >= 3:
-            polygon = ConvexPolygon(hull)
-            if not polygon.axis_aligned:
-                return polygon
-
-
-def _bounds(shape: Rect | ConvexPolygon) -> tuple[float, float, float, float]:
-    """The bounding box (x_lo, x_hi, y_lo, y_hi) of a rectangle or a polygon."""
-    return shape.box if isinstance(shape, ConvexPolygon) else (shape.x.lo, shape.x.hi, shape.y.lo, shape.y.hi)
-
-
-def _boxes_apart(a: tuple[float, float, float, float], b: tuple[float, float, float, float], gap: float) -> bool:
-    """Whether two bounding boxes (x_lo, x_hi, y_lo, y_hi) are at least ``gap`` apart along some axis."""
-    return a[1] + gap <= b[0] or b[1] + gap <= a[0] or a[3] + gap <= b[2] or b[3] + gap <= a[2]
 
 
 # --------------------------------------------------------------------------- shared
@@ -445,19 +407,3 @@ def write(scenario: Scenario, directory: str | Path) -> tuple[Path, Path]:
     write_atomic(spec_path, header + scenario.mission)
     write_atomic(world_path, header + yaml.safe_dump(scenario.world, sort_keys=False, default_flow_style=None))
     return spec_path, world_path
-
-
-def _room_world(width: int, height: int, start: list[int], obstacles: list[dict[str, Any]]) -> dict[str, Any]:
-    return {
-        "workspace": {"x": [0, width], "y": [0, height]},
-        "robot": {"start": start, "heading": 0, "size": ROBOT_SIZE},
-        "obstacles": obstacles,
-    }
-
-
-def _obstacle(name: str, x: list[int], y: list[int]) -> dict[str, Any]:
-    return {"name": name, "x": list(x), "y": list(y)}
-
-
-def _rect(x: list[float], y: list[float]) -> Rect:
-    return Rect(x=Interval(lo=x[0], hi=x[1]), y=Interval(lo=y[0], hi=y[1]))
