@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pulp
 
-from ..errors import Terminated
+from ..errors import InputError, Terminated
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
 from .base import Backend, Result, Status
 
@@ -146,6 +146,11 @@ class Lowering:
             yield _row(terms, con.expr.const - (m if lit.positive else 0.0), sense)
 
 
+CBC_LARGEST = 1e5
+"""Largest magnitude of a number CBC may be given: it hands its answer back in a file with 8 significant
+digits, which hold numbers below 10^5 to the plan's 3 decimals (docs/semantics.md, "Tolerance")."""
+
+
 class MilpBackend(Backend[Lowering, None]):
     """CBC (bundled with PuLP), HiGHS (through highspy), or any other PuLP solver by its class name."""
 
@@ -178,6 +183,12 @@ class MilpBackend(Backend[Lowering, None]):
 
     def lower(self, model: Model, optimise: bool) -> Lowering:
         """The PuLP problem (big-M rows from the bounds are exact for every model), the start as initial values."""
+        largest = max((max(-v.lo, v.hi) for v in model.variables), default=0.0)
+        if self.name == "cbc" and largest > CBC_LARGEST:
+            raise InputError(
+                f"CBC returns its answer to 8 significant digits, too few for this model's numbers (up to {largest:g}; "
+                f"at most {CBC_LARGEST:g}): use --solver highs or auto, or give the world in larger units"
+            )
         lowering = Lowering(model, optimise)
         if model.start is not None:
             for v, value in model.start.items():

@@ -21,7 +21,7 @@ from typing import Any
 import yaml
 
 from ..errors import InputError, LocatedInputError, SourceLocation, SpecError, WorldError
-from ..io_util import read_text
+from ..io_util import MAX_INT_DIGITS, read_text
 from ..planning.request import Request
 from .worker import Task
 
@@ -119,9 +119,14 @@ def _key(text: Any) -> str:
 
 
 def _yaml_rows(path: Path, text: str) -> list[_Row]:
-    """A list of mappings, or ``{missions: [...], defaults: {...}}``; each field keeps its line."""
-    loader = yaml.SafeLoader(text)
+    """A list of mappings, or ``{missions: [...], defaults: {...}}``; each field keeps its line. Read with the
+    world files' loader and limits (docs/reliability.md)."""
+    from ..world.loading import StrictYamlLoader, check_depth
+
+    loader = None
     try:
+        check_depth(text)
+        loader = StrictYamlLoader(text)
         root = loader.get_single_node()
         if root is None:
             return []
@@ -163,7 +168,8 @@ def _yaml_rows(path: Path, text: str) -> list[_Row]:
     except yaml.YAMLError as e:
         raise InputError(f"{path}: invalid YAML: {e}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _mapping(path: Path, node: yaml.MappingNode, construct: Callable[[yaml.Node], Any]) -> dict[str, tuple[Any, int, yaml.Node]]:
@@ -323,6 +329,9 @@ def _convert(key: str, raw: Any) -> Any:
         raise ValueError(f"expected true or false, got {raw!r}")
     if isinstance(raw, bool):
         raise ValueError(f"expected a number, got {raw!r}")
+    digits = sum(c.isdigit() for c in str(raw))
+    if kind is int and digits > MAX_INT_DIGITS:  # a cell; a YAML integer this long is refused by its loader already
+        raise ValueError(f"the integer has {digits} digits; at most {MAX_INT_DIGITS} are allowed")
     try:
         value = kind(text) if text is not None else raw
     except ValueError:

@@ -84,9 +84,14 @@ class Trace:
 # --------------------------------------------------------------------------- reading the plan
 
 
+LARGEST = 1e15
+"""Largest magnitude of a number of a plan: far beyond what a world holds (docs/semantics.md, "Tolerance"),
+and small enough that the sums the checker makes of a plan's numbers stay finite."""
+
+
 def _number(value: Any, k: int, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise PlanFormatError(k, f"{what} must be a finite number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or abs(value) > LARGEST:
+        raise PlanFormatError(k, f"{what} must be a finite number within ±{LARGEST:g}, got {value!r}")
     return float(value)
 
 

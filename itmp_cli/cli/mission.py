@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -56,13 +55,10 @@ def valid_plan(plan_file: Path, mission: ast.Mission, world: World, one_robot: b
     """The plan file's JSON object (with ``one_robot``, one with a list of waypoints), judged by the
     independent checker (VerificationError, exit 4, if invalid)."""
     from ..check.verify import verify_plan
+    from ..errors import LocatedInputError
+    from ..io_util import read_json
 
-    try:
-        data = json.loads(plan_file.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise InputError(f"{plan_file}: cannot read the plan: {e.strerror}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise InputError(f"{plan_file}: not a JSON plan: {e}") from None
+    data = read_json(plan_file, "the plan", LocatedInputError)
     if not isinstance(data, dict):
         raise InputError(f"{plan_file}: a plan is a JSON object, as written by 'itmp plan --format json'")
     if one_robot and not isinstance(data.get("waypoints"), list):

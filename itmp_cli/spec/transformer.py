@@ -8,10 +8,9 @@ import math
 from lark import Transformer_NonRecursive, v_args
 
 from ..errors import SourceLocation, SpecError
+from ..io_util import MAX_INT_DIGITS
 from . import ast
 
-MAX_INT_DIGITS = 18
-"""Object ids and step bounds longer than this are refused (Python refuses over 4300 digits anyway)."""
 _COMPARATOR_ASCII = {"≤": "<=", "≥": ">=", "≠": "!="}
 """The mathematical spellings of comparisons; the tree (and so the formatter) keeps the ASCII ones."""
 

@@ -7,7 +7,6 @@ problems across fields always reports the same one (tests/world/test_world_messa
 from __future__ import annotations
 
 import itertools
-import re
 from typing import TYPE_CHECKING
 
 from ..spec.format import format_point
@@ -43,11 +42,11 @@ def check_world(world: World) -> None:
 
 
 def _one_robot_or_a_fleet(world: World) -> None:
-    if (world.robot is None) == (not world.fleet):
+    if (world.one_robot is None) == (not world.fleet):
         raise FieldProblem(
-            ("robot",) if world.robot is not None else (),
+            ("robot",) if world.one_robot is not None else (),
             "give either robot: {...} (one robot) or robots: [{id: ..., ...}, ...], not both"
-            if world.robot is not None
+            if world.one_robot is not None
             else "missing key 'robot' (or 'robots', a list of robots each with an id)",
         )
 
@@ -61,7 +60,7 @@ def _unique_robot_ids(world: World) -> None:
 
 
 def _unique_object_ids_and_names(world: World) -> None:
-    """Object ids unique; names, where given, words and unique (object by object, id first)."""
+    """Object ids unique; names, where given, unique (object by object, id first)."""
     seen_ids: set[int] = set()
     seen_names: set[str] = set()
     for i, o in enumerate(world.objects):
@@ -69,8 +68,6 @@ def _unique_object_ids_and_names(world: World) -> None:
             raise FieldProblem(("objects", i, "id"), f"duplicate object id {o.id}")
         seen_ids.add(o.id)
         if o.name is not None:
-            if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", o.name):
-                raise FieldProblem(("objects", i, "name"), f"an object's name is a word (letters, digits, _), got '{o.name}'")
             if o.name in seen_names:
                 raise FieldProblem(("objects", i, "name"), f"duplicate object name '{o.name}'")
             seen_names.add(o.name)
@@ -110,7 +107,7 @@ def _door_names_and_places(world: World) -> None:
 
 
 def _uncertainty_of_one_robot(world: World) -> None:
-    """Doors, speeds and deadlines only in a one-robot world; a deadline only with the robot's speed."""
+    """Doors, speeds and deadlines only in a one-robot world (either form); a deadline only with the robot's speed."""
     if world.robot is None:
         speeds = [("robots", i, "speed") for i, r in enumerate(world.fleet) if r.speed is not None]
         uncertain = [("doors",)] * bool(world.doors) + [("deadline",)] * (world.deadline is not None) + speeds
@@ -124,8 +121,8 @@ def _uncertainty_of_one_robot(world: World) -> None:
 
 def _robot_fields(world: World) -> list[tuple[Where, Robot]]:
     """Each robot with where it is written (``robot`` or ``robots[i]``), for messages."""
-    if world.robot is not None:
-        return [(("robot",), world.robot)]
+    if world.one_robot is not None:
+        return [(("robot",), world.one_robot)]
     return [(("robots", i), r) for i, r in enumerate(world.fleet)]
 
 

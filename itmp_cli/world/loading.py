@@ -4,6 +4,7 @@ and messages in the words of the file."""
 from __future__ import annotations
 
 import difflib
+import re
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +12,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from ..errors import SourceLocation, WorldError
-from ..io_util import read_text, source_name
+from ..io_util import MAX_COLLECTION_DEPTH, MAX_INT_DIGITS, read_text, source_name
 from .schema import (
     POLYGON_TAG,
     RECT_TAG,
@@ -26,22 +27,17 @@ from .schema import (
     World,
     WorldObject,
 )
-from .shapes import FieldProblem
-
-MAX_DEPTH = 64
-"""Deepest nesting of YAML collections a world file may have (a real one needs four or five)."""
-MAX_INT_DIGITS = 18
-"""Longest integer literal a world file may hold."""
-
+from .shapes import FILE, FieldProblem
 
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """libyaml's parser where PyYAML was built with it (about 10 times faster on large worlds), the
 pure-Python one otherwise; both construct with PyYAML's safe constructor, so the rules below hold."""
 
 
-class _UniqueKeyLoader(_SAFE_LOADER):
+class StrictYamlLoader(_SAFE_LOADER):
     """Safe loader that rejects duplicate mapping keys instead of keeping the last one, keys that are
-    collections, and integers too long to be numbers of a world."""
+    collections, integers too long to be numbers of an input, and values their type cannot hold; for
+    world files and manifests alike."""
 
     def construct_mapping(self, node, deep=False):
         if not isinstance(node, yaml.MappingNode):  # e.g. ``!!set 4000``: PyYAML's own message, with the line
@@ -75,20 +71,20 @@ class _UniqueKeyLoader(_SAFE_LOADER):
         return super().construct_yaml_int(node)
 
 
-_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _UniqueKeyLoader.construct_yaml_int)
+StrictYamlLoader.add_constructor("tag:yaml.org,2002:int", StrictYamlLoader.construct_yaml_int)
 
 
-def _check_depth(text: str) -> None:
-    """Refuse nesting deeper than MAX_DEPTH before composing, which recurses once per level.
+def check_depth(text: str) -> None:
+    """Refuse nesting deeper than MAX_COLLECTION_DEPTH before composing, which recurses once per level.
 
     PyYAML's event parser keeps its own stack, so counting events is safe at any depth."""
     depth = 0
     for event in yaml.parse(text, Loader=_SAFE_LOADER):
         if isinstance(event, yaml.CollectionStartEvent):
             depth += 1
-            if depth > MAX_DEPTH:
+            if depth > MAX_COLLECTION_DEPTH:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"collections are nested more than {MAX_DEPTH} levels deep", event.start_mark
+                    None, None, f"collections are nested more than {MAX_COLLECTION_DEPTH} levels deep", event.start_mark
                 )
         elif isinstance(event, yaml.CollectionEndEvent):
             depth -= 1
@@ -211,6 +207,8 @@ _MAPPINGS = {
 
 def _shown(value: Any) -> str:
     """A value as the YAML file spells it."""
+    if isinstance(value, str) and re.fullmatch(r"[-+]?[0-9]+[eE][-+]?[0-9]+", value):
+        return f"'{value}', which YAML reads as text (write {value.replace('e', '.0e', 1).replace('E', '.0E', 1)})"
     if isinstance(value, str):
         return f"'{value}' (text in quotes)" if _is_number_text(value) else f"'{value}'"
     if isinstance(value, (dict, list, tuple)):
@@ -249,6 +247,8 @@ def _plain(err: dict[str, Any], loc: tuple[Any, ...]) -> tuple[tuple[Any, ...], 
         return loc, f"expected a whole number, got {_shown(value)}"
     if kind == "finite_number":
         return loc, f"expected a finite number, got {_shown(value)}"
+    if kind == "string_type" and loc[-1:] == ("[key]",):  # a key of locations or regions that is no text
+        return loc[:-1], f"a key of {loc[0]} is a name, got {_shown(value)}"
     if kind == "string_type":
         return loc, f"expected a name, got {_shown(value)}"
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
@@ -298,8 +298,9 @@ def _problems(e: ValidationError) -> list[Problem]:
     for loc, err, misplaced in raw:
         if err["type"] != "extra_forbidden" and loc not in explained:
             field, message = _plain(err, loc)
-            at_key = misplaced or (err["type"] == "missing" and bool(field) and not isinstance(loc[-1], int))
-            found.append((field, at_key, field, message))
+            named_key = loc[-1:] == ("[key]",)
+            at_key = misplaced or named_key or (err["type"] == "missing" and bool(field) and not isinstance(loc[-1], int))
+            found.append((field, at_key, field[:-1] if named_key else field, message))
     return found
 
 
@@ -312,8 +313,8 @@ def parse_world(text: str, path: str = "<world>") -> World:
         return SourceLocation(path, line, mark.column + 1, lines[mark.line] if mark.line < len(lines) else "")
 
     try:
-        _check_depth(text)
-        loader = _UniqueKeyLoader(text)
+        check_depth(text)
+        loader = StrictYamlLoader(text)
         try:
             root = loader.get_single_node()  # composed once: the nodes give lines, the data is built from them
             data = None if root is None else loader.construct_document(root)
@@ -327,7 +328,7 @@ def parse_world(text: str, path: str = "<world>") -> World:
     if not isinstance(data, dict):
         raise WorldError("a world file is a mapping with workspace, robot, objects, obstacles, ...", SourceLocation(path, 1, 1))
     try:
-        return World.model_validate(data)
+        return World.model_validate(data, context={FILE: True})
     except ValidationError as e:
         problems = _problems(e)
     located = []

@@ -6,18 +6,22 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any
 
-from pydantic import Discriminator, Field, Tag, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from ..errors import WorldError
+from ..io_util import MAX_INT_DIGITS
 from .consistency import HOME, KEEP_OUT, WALL, check_world
 from .shapes import (
+    FILE,
     ConvexPolygon,
-    Coordinate,
     FieldProblem,
+    Heading,
     Interval,
+    Margin,
     Point2,
     Pt,
     Rect,
+    Size,
     StrictModel,
     convex_vertices,
     normalise_heading,
@@ -37,18 +41,52 @@ class Region(Rect):
     """An obstacle for the path (inflated like one) that the mission may still name as a region."""
 
 
-ROBOT_ID = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-"""A robot id is a name of the mission language, so that ``PickUp[1]@r1`` can name it."""
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+"""The one rule for the names a mission uses (robot ids, objects' names, locations, regions): a word of
+the mission language (spec/itmp.lark's NAME), so that ``GoTo(dock)@r1`` can name it and a plan writes it as
+it is."""
+MAX_OBJECT_ID = 10**MAX_INT_DIGITS - 1
+"""An object id is a whole number from 0 to this, however the file writes it (``0x10``, ``1_000``): a plan
+writes it in at most MAX_INT_DIGITS decimal digits, which the plan reader and the mission read back."""
+
+
+def named(value: str, what: str) -> str:
+    """``value`` if it keeps NAME's rule, else a ValueError saying so of ``what`` ("a robot id")."""
+    if not NAME.fullmatch(value):
+        raise ValueError(_unnamed(what, value))
+    return value
+
+
+def _unnamed(what: str, value: str) -> str:
+    return f"{what} is a word (letters, digits and _, not starting with a digit), got '{value}'"
+
+
+def _object_id(value: int) -> int:
+    if value > MAX_OBJECT_ID:
+        raise ValueError(f"an object id is a whole number from 0 to {MAX_OBJECT_ID} ({MAX_INT_DIGITS} digits), got {value}")
+    return value
+
+
+def _keys_named(what: str) -> AfterValidator:
+    """The keys of a mapping of names (``locations``, ``regions``) keep NAME's rule (a problem shown at the key)."""
+
+    def check(value: dict[str, Any]) -> dict[str, Any]:
+        for key in value:
+            if not NAME.fullmatch(key):
+                raise FieldProblem((key,), _unnamed(what, key), at_key=True)
+        return value
+
+    return AfterValidator(check)
 
 
 class Robot(StrictModel):
     name: str = "robot"
     """The robot's id, which missions qualify atoms with (``GoHome@r1``); ``id`` in a ``robots`` entry."""
     start: Point2
-    heading: Coordinate = 0.0
+    heading: Heading = 0.0
     home: Point2 | None = None
-    size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
-    margin: Annotated[float, Field(strict=True, ge=0, allow_inf_nan=False)] = 0.0
+    size: Size
+    margin: Margin = 0.0
     """Room kept beyond the footprint from every obstacle and wall (not from the objects it handles)."""
     speed: Speed | None = None
     """The real speed's distribution, for deadlines (world units per second)."""
@@ -65,9 +103,7 @@ class Robot(StrictModel):
     @field_validator("name")
     @classmethod
     def _spellable(cls, value: str) -> str:
-        if not ROBOT_ID.fullmatch(value):
-            raise ValueError(f"a robot id is a name (letters, digits, _; not starting with a digit), got '{value}'")
-        return value
+        return named(value, "a robot id")
 
 
 class FleetRobot(Robot):
@@ -77,12 +113,12 @@ class FleetRobot(Robot):
 
 
 class WorldObject(StrictModel):
-    id: Annotated[int, Field(strict=True, ge=0)]
+    id: Annotated[int, Field(strict=True, ge=0), AfterValidator(_object_id)]
     name: str | None = None
     """Optional: what a mission may call the object instead of its id (``PickUp[box]``)."""
     position: Point2
-    approach: tuple[Coordinate, ...] = DEFAULT_APPROACH
-    size: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)] | None = None
+    approach: tuple[Heading, ...] = DEFAULT_APPROACH
+    size: Size | None = None
     """Side of the object's square footprint; the robot then holds it with its front touching the object's side."""
     blocks: Annotated[bool, Field(strict=True)] = False
     """Not carried, the object is an obstacle of its footprint where it lies (needs a size)."""
@@ -101,6 +137,11 @@ class WorldObject(StrictModel):
                 what = "blocks" if flag == "blocks" else "keeps clear when carried"
                 raise FieldProblem((flag,), f"an object that {what} needs a size: the side of its square footprint")
         return self
+
+    @field_validator("name")
+    @classmethod
+    def _spellable(cls, value: str | None) -> str | None:
+        return None if value is None else named(value, "an object's name")
 
     @field_validator("approach")
     @classmethod
@@ -198,15 +239,16 @@ class Speed(StrictModel):
 
 class World(StrictModel):
     workspace: Workspace
-    robot: Robot | None = None
-    """The one-robot shorthand, None when the file lists ``robots`` (even a list of one): read ``robots``
-    for the robots of either form."""
+    one_robot: Robot | None = Field(None, validation_alias="robot")
+    """The file's ``robot:`` (the one-robot shorthand), None when it lists ``robots``: read ``robot`` or
+    ``robots``, which mean the same for either form."""
     fleet: tuple[FleetRobot, ...] = Field((), validation_alias="robots")
+    """The file's ``robots:`` list, empty when it gives ``robot:``."""
     objects: tuple[WorldObject, ...] = ()
     obstacles: tuple[AnyObstacle, ...] = ()
     """Rectangles and convex polygons, in file order (which names unnamed ones)."""
-    locations: dict[str, Point2] = {}
-    regions: dict[str, Region] = {}
+    locations: Annotated[dict[str, Point2], _keys_named("a location's name")] = {}
+    regions: Annotated[dict[str, Region], _keys_named("a region's name")] = {}
     doors: tuple[Door, ...] = ()
     deadline: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)] | None = None
     """Seconds for the whole mission; needs ``robot.speed``."""
@@ -219,7 +261,13 @@ class World(StrictModel):
     @property
     def robots(self) -> tuple[Robot, ...]:
         """Every robot of the world, in file order: a one-robot world is a world of one."""
-        return (self.robot,) if self.robot is not None else self.fleet
+        return (self.one_robot,) if self.one_robot is not None else self.fleet
+
+    @property
+    def robot(self) -> Robot | None:
+        """The world's only robot, whether the file gives it as ``robot:`` or as a ``robots:`` list of one
+        (so that a script writing fleets plans a fleet of one as the shorthand); None with several."""
+        return self.robots[0] if len(self.robots) == 1 else None
 
     def robot_named(self, name: str) -> Robot:
         for r in self.robots:
@@ -324,7 +372,7 @@ class World(StrictModel):
     def with_doors_closed(self, closed: set[str], opened: set[str] = frozenset()) -> World:
         """The same world with the doors of ``closed`` made obstacles and those of ``opened`` known open
         (no longer uncertain, so dropped); validated again, as a closed door may cover the start."""
-        data = self.model_dump(exclude={"fleet"})
+        data = self._as_file()
         data["obstacles"] = list(data["obstacles"]) + [
             {"name": d.name, "x": [d.x.lo, d.x.hi], "y": [d.y.lo, d.y.hi]} for d in self.doors if d.name in closed
         ]
@@ -334,16 +382,23 @@ class World(StrictModel):
     def with_margin(self, margin: float) -> World:
         """The same world with the robot's margin set (``--margin``), validated again: a start that the
         larger clearance puts inside an obstacle is an error here too."""
-        data = self.model_dump(exclude={"fleet"})
-        if self.robot is not None:
-            data["robot"]["margin"] = margin
-        else:
-            data["robots"] = [{**r.model_dump(exclude={"name"}), "id": r.name, "margin": margin} for r in self.fleet]
+        data = self._as_file()
+        for robot in [data["robot"]] if "robot" in data else data["robots"]:
+            robot["margin"] = margin
         try:
-            return World.model_validate(data)
+            return World.model_validate(data, context={FILE: True})  # the margin is an input: the limits hold
         except ValidationError as e:
             detail = "; ".join(str((err.get("ctx") or {}).get("error") or err["msg"]) for err in e.errors())
             raise WorldError(f"with --margin {margin:g}: {detail}") from None
+
+    def _as_file(self) -> dict[str, Any]:
+        """The world as a world file spells it (``robot`` or ``robots`` with ``id``), to be validated again."""
+        data = self.model_dump(exclude={"one_robot", "fleet"})
+        if self.one_robot is not None:
+            data["robot"] = self.one_robot.model_dump()
+        else:
+            data["robots"] = [{**r.model_dump(exclude={"name"}), "id": r.name} for r in self.fleet]
+        return data
 
     def inflated_obstacles(self, robot: Robot | None = None) -> list[tuple[str, Rect]]:
         """(key, rectangle inflated by the clearance of ``robot``, by default the first) per thing the path

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, model_validator
 
 from ..spec.format import format_point
 
@@ -61,8 +61,55 @@ def _ordered(value: Any) -> Any:
     return value
 
 
-Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+MAX_COORDINATE = 1e6
+"""Largest magnitude of a coordinate or a length of a world, in its unit: what every back end holds to within
+the checker's tolerance τ (docs/semantics.md, "Tolerance", which derives it)."""
+MIN_FEATURE = 0.02
+"""Narrowest interval and smallest size of a world: 2τ, below which the checker, which lets a step reach τ
+into what it must avoid from either side, cannot tell a feature from none (docs/semantics.md, "Tolerance")."""
+UNITS_HINT = "give the world and the mission in larger units (metres instead of millimetres)"
+SMALL_UNITS_HINT = "give the world and the mission in smaller units (millimetres instead of metres)"
+
+
+FILE = "file"
+"""The validation context of a world as its file gives it (``{FILE: True}``): the limits below are checked
+there, not on the shapes derived from a world (an obstacle inflated, a wall outside the workspace)."""
+
+
+def _from_file(info: ValidationInfo) -> bool:
+    return bool(info.context and info.context.get(FILE))
+
+
+def _held(value: float, info: ValidationInfo) -> float:
+    """A coordinate or a length of a world file within ±MAX_COORDINATE, else the limit and what to do."""
+    if _from_file(info) and abs(value) > MAX_COORDINATE:
+        raise ValueError(
+            f"{value:g} lies beyond ±{MAX_COORDINATE:g}, the largest number the planner holds to its tolerance "
+            f'(docs/semantics.md, "Tolerance"); {UNITS_HINT}'
+        )
+    return value
+
+
+def _resolved(value: float, info: ValidationInfo) -> float:
+    """A size of a world file of at least MIN_FEATURE, else the limit and what to do."""
+    if _from_file(info) and value < MIN_FEATURE:
+        raise ValueError(
+            f"{value:g} is below {MIN_FEATURE:g}, the smallest size the checker's tolerance tells apart "
+            f'(docs/semantics.md, "Tolerance"); {SMALL_UNITS_HINT}'
+        )
+    return value
+
+
+Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 """A number: strict, so that ``true`` or ``'600'`` is refused instead of read as 1 or 600."""
+Heading = Number
+"""Degrees, any finite number (taken modulo 360)."""
+Coordinate = Annotated[Number, AfterValidator(_held)]
+"""A coordinate, within ±MAX_COORDINATE."""
+Size = Annotated[Number, Field(gt=0), AfterValidator(_resolved), AfterValidator(_held)]
+"""The side of a square footprint: from MIN_FEATURE to MAX_COORDINATE."""
+Margin = Annotated[Number, Field(ge=0), AfterValidator(_held)]
+"""Room kept beyond a footprint: from 0 to MAX_COORDINATE."""
 Point2 = Annotated[tuple[Coordinate, Coordinate], BeforeValidator(_ordered)]
 
 
@@ -82,9 +129,14 @@ class Interval(StrictModel):
         return value
 
     @model_validator(mode="after")
-    def _ordered(self) -> Interval:
+    def _ordered(self, info: ValidationInfo) -> Interval:
         if self.lo >= self.hi:
             raise ValueError(f"inverted or empty interval [{self.lo:g}, {self.hi:g}]: lo must be below hi")
+        if _from_file(info) and self.hi - self.lo < MIN_FEATURE:
+            raise ValueError(
+                f"the interval [{self.lo:g}, {self.hi:g}] is narrower than {MIN_FEATURE:g}, the narrowest feature the "
+                f'checker\'s tolerance tells apart (docs/semantics.md, "Tolerance"); {SMALL_UNITS_HINT}'
+            )
         return self
 
     def contains(self, v: float, margin: float = 0.0) -> bool:

@@ -29,7 +29,7 @@ HEAD = "workspace: {x: [0, 10], y: [0, 10]}\n"
             2,
             "robots[1].start: robot 'b' starts at (1.5, 1.5), overlapping robot 'a' at (1, 1)",
         ),
-        (HEAD + "robots: [{id: 2a, start: [1, 1], size: 1}]", 2, "robots[0].id: a robot id is a name"),
+        (HEAD + "robots: [{id: 2a, start: [1, 1], size: 1}]", 2, "robots[0].id: a robot id is a word"),
         (HEAD + "robots: [{start: [1, 1], size: 1}]", 2, "robots[0]: missing key 'id'"),
         (HEAD + "robots: [{id: a, start: [11, 1], size: 1}]", 2, "robots[0].start: (11, 1) lies outside the workspace"),
         (HEAD, 1, "missing key 'robot' (or 'robots'"),
