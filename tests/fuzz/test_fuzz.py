@@ -23,7 +23,12 @@ def test_no_input_ends_in_an_internal_error_or_a_refused_plan(kind: str) -> None
         case = CLASSES[kind](rng)
         outcome = run(case)
         exits[outcome.exit_code] += 1
-        assert fault(case, outcome) is None, f"case {number}: {case.args()}\n{case.files}\n{outcome.stderr}"
+        where = f"case {number}: {case.args()}\n{case.files}\n{outcome.stderr}"
+        assert fault(case, outcome) is None, where
+        if case.command == "check":
+            assert outcome.exit_code in (0, 2), where
+        if kind == "mission":  # the fixed world holds every name the missions use: only a doubly negated through is refused
+            assert outcome.exit_code != 2 or "can only be required false" in outcome.stderr, where
     if kind in ("spec", "world", "plan", "manifest"):
         assert exits[2] > CASES[kind] // 4, exits  # the mutations do break things: the errors are exercised
     if kind == "plan":
