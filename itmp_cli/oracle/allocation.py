@@ -256,7 +256,7 @@ def _first_plan(
         chain: ast.Formula = tasks[-1]
         for task in reversed(tasks[:-1]):
             chain = ast.Until(task, chain, None)
-        alone = world.model_copy(update={"one_robot": None, "fleet": (robot,)})
+        alone = world.model_copy(update={"robot": robot, "fleet": ()})
         found = geometric_plan(ast.Mission(ast.Eventually(chain)), alone)
         if found is None:
             return None

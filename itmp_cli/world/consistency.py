@@ -42,11 +42,12 @@ def check_world(world: World) -> None:
 
 
 def _one_robot_or_a_fleet(world: World) -> None:
-    if (world.one_robot is None) == (not world.fleet):
+    both = world.robot is not None and world.fleet and world.robot is not world.fleet[0]  # a fleet of one is its robot
+    if both or (world.robot is None and not world.fleet):
         raise FieldProblem(
-            ("robot",) if world.one_robot is not None else (),
+            ("robot",) if both else (),
             "give either robot: {...} (one robot) or robots: [{id: ..., ...}, ...], not both"
-            if world.one_robot is not None
+            if both
             else "missing key 'robot' (or 'robots', a list of robots each with an id)",
         )
 
@@ -121,8 +122,8 @@ def _uncertainty_of_one_robot(world: World) -> None:
 
 def _robot_fields(world: World) -> list[tuple[Where, Robot]]:
     """Each robot with where it is written (``robot`` or ``robots[i]``), for messages."""
-    if world.one_robot is not None:
-        return [(("robot",), world.one_robot)]
+    if not world.fleet:
+        return [(("robot",), world.robot)]
     return [(("robots", i), r) for i, r in enumerate(world.fleet)]
 
 

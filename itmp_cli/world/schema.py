@@ -239,9 +239,10 @@ class Speed(StrictModel):
 
 class World(StrictModel):
     workspace: Workspace
-    one_robot: Robot | None = Field(None, validation_alias="robot")
-    """The file's ``robot:`` (the one-robot shorthand), None when it lists ``robots``: read ``robot`` or
-    ``robots``, which mean the same for either form."""
+    robot: Robot | None = None
+    """The world's only robot: the file's ``robot:``, or the one entry of a ``robots:`` list (set when the
+    world is validated, so that a fleet of one is read as the shorthand is, by every reader); None with
+    several robots."""
     fleet: tuple[FleetRobot, ...] = Field((), validation_alias="robots")
     """The file's ``robots:`` list, empty when it gives ``robot:``."""
     objects: tuple[WorldObject, ...] = ()
@@ -261,13 +262,7 @@ class World(StrictModel):
     @property
     def robots(self) -> tuple[Robot, ...]:
         """Every robot of the world, in file order: a one-robot world is a world of one."""
-        return (self.one_robot,) if self.one_robot is not None else self.fleet
-
-    @property
-    def robot(self) -> Robot | None:
-        """The world's only robot, whether the file gives it as ``robot:`` or as a ``robots:`` list of one
-        (so that a script writing fleets plans a fleet of one as the shorthand); None with several."""
-        return self.robots[0] if len(self.robots) == 1 else None
+        return self.fleet or ((self.robot,) if self.robot is not None else ())
 
     def robot_named(self, name: str) -> Robot:
         for r in self.robots:
@@ -277,7 +272,10 @@ class World(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> World:
-        """The rules across fields, on every validation (a world derived by ``with_margin`` too)."""
+        """The only robot of a fleet of one made ``robot``, then the rules across fields, on every validation
+        (a world derived by ``with_margin`` too)."""
+        if self.robot is None and len(self.fleet) == 1:
+            object.__setattr__(self, "robot", self.fleet[0])  # frozen: set once, while validating
         check_world(self)
         return self
 
@@ -393,10 +391,8 @@ class World(StrictModel):
 
     def _as_file(self) -> dict[str, Any]:
         """The world as a world file spells it (``robot`` or ``robots`` with ``id``), to be validated again."""
-        data = self.model_dump(exclude={"one_robot", "fleet"})
-        if self.one_robot is not None:
-            data["robot"] = self.one_robot.model_dump()
-        else:
+        data = self.model_dump(exclude={"fleet"} if not self.fleet else {"robot", "fleet"})
+        if self.fleet:
             data["robots"] = [{**r.model_dump(exclude={"name"}), "id": r.name} for r in self.fleet]
         return data
 

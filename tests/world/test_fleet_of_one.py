@@ -27,7 +27,7 @@ def as_fleet_of_one(world: Path, folder: Path) -> Path:
 def test_the_only_robot_of_a_list_is_the_robot() -> None:
     head = "workspace: {x: [0, 10], y: [0, 10]}\nrobots: [{id: a, start: [1, 1], size: 1}"
     one, two = parse_world(head + "]"), parse_world(head + ", {id: b, start: [8, 8], size: 1}]")
-    assert one.robot is one.robots[0] and one.robot.name == "a" and one.one_robot is None
+    assert one.robot is one.robots[0] is one.fleet[0] and one.robot.name == "a"
     assert two.robot is None and [r.name for r in two.robots] == ["a", "b"]
 
 
