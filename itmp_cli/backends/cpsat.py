@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Backend, Result, Status
+from .base import Backend, Result, Status, Watch
 
 if TYPE_CHECKING:
     from ortools.sat.python import cp_model
@@ -324,16 +324,27 @@ class CpSatBackend(Backend[Lowering, tuple["cp_model.CpSolver", "cp_model.CpSolv
         """The CpModel, or ``Decline`` with the reason ``decline_reason`` gives."""
         return Lowering(Grid(model, optimise))
 
-    def run(self, lowered: Lowering, time_limit: float | None) -> tuple[cp_model.CpSolver, cp_model.CpSolverStatus]:
+    def run(self, lowered: Lowering, time_limit: float | None, watch: Watch) -> tuple[cp_model.CpSolver, cp_model.CpSolverStatus]:
+        """CP-SAT's solve, its plans and bounds told to ``watch`` (in model units: the objective's scaling
+        factor sees to it), stopped by ``stop_search`` when the watch is stopped."""
         from ortools.sat.python import cp_model
+
+        class Reporter(cp_model.CpSolverSolutionCallback):
+            def on_solution_callback(self) -> None:
+                if lowered.grid.objective is not None:
+                    watch.improved(self.objective_value, self.best_objective_bound)
 
         solver = cp_model.CpSolver()
         solver.parameters.num_workers = WORKERS
         solver.parameters.random_seed = SEED
         solver.parameters.log_search_progress = False
+        solver.parameters.catch_sigint_signal = False  # Ctrl-C is the command line's (and CP-SAT's own handler crashed)
         if time_limit is not None:
             solver.parameters.max_time_in_seconds = max(0.0, time_limit)
-        return solver, solver.solve(lowered.cp)
+        if lowered.grid.objective is not None:
+            solver.best_bound_callback = lambda bound: watch.improved(bound=bound)
+        watch.interrupt_with(solver.stop_search)
+        return solver, solver.solve(lowered.cp, Reporter())
 
     def read_back(self, lowered: Lowering, answer: tuple[cp_model.CpSolver, cp_model.CpSolverStatus]) -> Result:
         """CP-SAT's status and solution in model terms; the answer is checked against the model itself."""

@@ -5,21 +5,20 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pulp
 
-from ..errors import Terminated
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Backend, Result, Status
+from .base import Backend, Result, Status, Watch, watched
 
 
 @contextlib.contextmanager
@@ -37,16 +36,16 @@ def _stdout_silenced() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def _children_reaped(solver) -> Iterator[None]:
-    """Whatever way the solve ends (an answer, Ctrl-C, SIGTERM, an error), no solver process and no
+def _children_reaped(solver, watch: Watch) -> Iterator[None]:
+    """Whatever way the solve ends (an answer, a stop, an abort, an error), no solver process and no
     file of PuLP's is left behind.
 
     PuLP runs command-line solvers (CBC) as child processes that write their model and answer files
     to the temp folder; killed mid-solve, itmp used to leave both. Here the files go to a private
-    folder removed on the way out, every child PuLP starts is recorded and ended if still running,
-    and SIGTERM, whose default would end itmp at once, raises ``Terminated`` for the duration so the
-    cleanup runs. Only around a child's wait: an in-process solver (HiGHS) keeps the default, as a
-    Python handler would run only when its native call returns.
+    folder removed on the way out, and every child PuLP starts is recorded and ended if still running.
+    ``watch.stop`` sends the children SIGINT, on which CBC ends its search and writes the best plan it
+    has, as at its time limit; ``watch.abort`` kills them. CBC's log goes to the folder too, and
+    ``watch.poll`` reads its plans and bounds from it (CBC has no callbacks).
     """
     if not isinstance(solver, pulp.LpSolver_CMD):  # in-process (HiGHS): nothing to reap
         yield
@@ -60,12 +59,21 @@ def _children_reaped(solver) -> Iterator[None]:
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             started.append(self)
+            if watch.stopped:  # the stop came while PuLP wrote the model
+                self.send_signal(signal.SIGINT)
 
-    def terminate(signum, frame):
-        raise Terminated()
+    def signalled(signum: int) -> Callable[[], None]:
+        def send() -> None:
+            for child in list(started):
+                if child.poll() is None:
+                    child.send_signal(signum)
 
-    in_main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, terminate) if in_main else None
+        return send
+
+    if isinstance(solver, pulp.COIN_CMD):
+        log = solver.optionsDict["logPath"] = os.path.join(folder, "cbc.log")
+        watch.poll = CbcLog(log, watch).read
+    watch.interrupt_with(signalled(signal.SIGINT), signalled(signal.SIGKILL))
     subprocess.Popen = Recorded  # type: ignore[misc]
     try:
         yield
@@ -75,9 +83,35 @@ def _children_reaped(solver) -> Iterator[None]:
             if child.poll() is None:
                 child.kill()
                 child.wait()
-        if in_main:
-            signal.signal(signal.SIGTERM, previous)
         shutil.rmtree(folder, ignore_errors=True)
+
+
+class CbcLog:
+    """The plans and bounds in CBC's log, as it writes them (a solution of CBC's, the bound after the
+    root's cuts, the line every so many nodes), told to ``watch``."""
+
+    INCUMBENT = re.compile(r"(?:Integer solution of|solution with cost) (\S+)|(\S+) best solution, best possible (\S+)")
+    BOUND = re.compile(r"(?:Continuous objective value is|changed objective from \S+ to) (\S+)")
+
+    def __init__(self, path: str, watch: Watch):
+        self.path, self.watch, self.offset = path, watch, 0
+
+    def read(self) -> None:
+        try:
+            with open(self.path, encoding="utf-8", errors="replace") as f:
+                f.seek(self.offset)
+                text = f.read()
+        except OSError:
+            return
+        complete = text.rfind("\n") + 1  # a line CBC is still writing waits for the next read
+        self.offset += len(text[:complete].encode("utf-8"))
+        for line in text[:complete].splitlines():
+            with contextlib.suppress(ValueError):
+                if found := self.INCUMBENT.search(line):
+                    incumbent, best, bound = found.groups()
+                    self.watch.improved(float(incumbent or best), None if bound is None else float(bound))
+                elif found := self.BOUND.search(line):
+                    self.watch.improved(bound=float(found.group(1)))
 
 
 _SENSE = {Sense.LE: pulp.LpConstraintLE, Sense.GE: pulp.LpConstraintGE, Sense.EQ: pulp.LpConstraintEQ}
@@ -146,7 +180,33 @@ class Lowering:
             yield _row(terms, con.expr.const - (m if lit.positive else 0.0), sense)
 
 
-class MilpBackend(Backend[Lowering, None]):
+class WatchedHiGHS(pulp.HiGHS):
+    """PuLP's HiGHS telling ``watch`` of each better plan and of the bound (HiGHS's MIP callbacks), and
+    stopped by it through HiGHS's user interrupt."""
+
+    def __init__(self, watch: Watch, **options):
+        super().__init__(**options)
+        self.watch = watch
+
+    def callSolver(self, lp: pulp.LpProblem) -> None:
+        highs = lp.solverModel
+        highs.HandleUserInterrupt = True  # asked at every interrupt callback (simplex, IPM, MIP)
+        highs.cbMipImprovingSolution += lambda event: self.watch.improved(event.data_out.objective_function_value)
+        highs.cbMipInterrupt += lambda event: self.watch.improved(bound=event.data_out.mip_dual_bound)
+        self.watch.interrupt_with(highs.cancelSolve)
+        super().callSolver(lp)
+
+    def findSolutionValues(self, lp: pulp.LpProblem):
+        """PuLP takes every interrupted HiGHS for one with a plan: only one with a feasible solution is."""
+        import highspy
+
+        highs = lp.solverModel
+        if highs.getModelStatus() == highspy.HighsModelStatus.kInterrupt and highs.getInfo().primal_solution_status != 2:
+            return pulp.LpStatusNotSolved, pulp.LpSolutionNoSolutionFound  # 2: kSolutionStatusFeasible
+        return super().findSolutionValues(lp)
+
+
+class MilpBackend(Backend[Lowering, bool]):
     """CBC (bundled with PuLP), HiGHS (through highspy), or any other PuLP solver by its class name."""
 
     export_suffixes = (".lp", ".mps")
@@ -155,7 +215,7 @@ class MilpBackend(Backend[Lowering, None]):
     def __init__(self, solver: str):
         self.name = solver
 
-    def _solver(self, time_limit: float | None, mip: bool = True, warm: bool = False):
+    def _solver(self, time_limit: float | None, watch: Watch, mip: bool = True, warm: bool = False):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if self.name == "cbc":
@@ -165,16 +225,24 @@ class MilpBackend(Backend[Lowering, None]):
             if self.name == "highs":
                 # PuLP hands warmStart to highspy as an option it does not know: no start for HiGHS.
                 # HiGHS stops at a 0.01 % gap by default; "optimal" here means proven.
-                return pulp.HiGHS(msg=False, timeLimit=time_limit, mip=mip, gapRel=0.0)
+                return WatchedHiGHS(watch, msg=False, timeLimit=time_limit, mip=mip, gapRel=0.0)
             # whole seconds: some of PuLP's command-line solvers (glpsol) reject a fraction
             seconds = None if time_limit is None else math.ceil(time_limit)
             return pulp.getSolver(self.name, msg=False, timeLimit=seconds, mip=mip)
 
-    def _run(self, prob: pulp.LpProblem, solver) -> None:
-        with warnings.catch_warnings(), _children_reaped(solver):
+    def _run(self, prob: pulp.LpProblem, solver, watch: Watch) -> bool:
+        """Whether the solver answered: one stopped before it could (CBC given SIGINT while it still
+        reads the model ends without an answer) is no failure."""
+        with warnings.catch_warnings(), _children_reaped(solver, watch):
             warnings.simplefilter("ignore")
             with _stdout_silenced():
-                prob.solve(solver)
+                try:
+                    prob.solve(solver)
+                except pulp.PulpSolverError:
+                    if watch.stopped:
+                        return False
+                    raise
+        return True
 
     def lower(self, model: Model, optimise: bool) -> Lowering:
         """The PuLP problem (big-M rows from the bounds are exact for every model), the start as initial values."""
@@ -184,11 +252,13 @@ class MilpBackend(Backend[Lowering, None]):
                 lowering.columns[v].setInitialValue(value)
         return lowering
 
-    def run(self, lowered: Lowering, time_limit: float | None) -> None:
-        """PuLP keeps the answer on the problem itself."""
-        self._run(lowered.problem, self._solver(time_limit, warm=lowered.model.start is not None))
+    def run(self, lowered: Lowering, time_limit: float | None, watch: Watch) -> bool:
+        """PuLP keeps the answer on the problem itself; whether there is one."""
+        return self._run(lowered.problem, self._solver(time_limit, watch, warm=lowered.model.start is not None), watch)
 
-    def read_back(self, lowered: Lowering, answer: None) -> Result:
+    def read_back(self, lowered: Lowering, answer: bool) -> Result:
+        if not answer:
+            return Result(Status.UNKNOWN, message="stopped before it answered")
         status = _status(lowered.problem)
         if not status.has_plan:
             return Result(status)
@@ -210,7 +280,8 @@ class MilpBackend(Backend[Lowering, None]):
         for v in model.binaries:
             r = float(round(raw[v]))
             pv[v].lowBound = pv[v].upBound = r
-        self._run(lowering.problem, self._solver(None, mip=False))
+        watch = Watch()  # watched like the search, for the same clean-up on SIGTERM
+        watched(lambda: self._run(lowering.problem, self._solver(None, watch, mip=False), watch), watch, None)
         if lowering.problem.status != pulp.LpStatusOptimal:
             return {v: (float(round(raw[v])) if v.kind is VarKind.BINARY else raw[v]) for v in model.variables}
         return {v: (pv[v].varValue or 0.0) for v in model.variables}

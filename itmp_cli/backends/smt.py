@@ -23,7 +23,7 @@ import z3
 
 from ..errors import InputError
 from ..model.core import Constraint, LinExpr, Literal, Model, Sense, Var, VarKind
-from .base import Backend, Result, Status
+from .base import Backend, Result, Status, Watch
 
 _RELATION = {Sense.LE: "<=", Sense.GE: ">=", Sense.EQ: "="}
 _HOLDS = {
@@ -193,6 +193,12 @@ def status_for(answer: z3.CheckSatResult, optimise: bool, has_model: bool) -> St
     return Status.FEASIBLE if has_model else Status.UNKNOWN
 
 
+def _value(found: z3.ModelRef, term: z3.ArithRef) -> float | None:
+    """A real term's value in a model, None where Z3 gives no rational (an algebraic number)."""
+    value = found.eval(term, model_completion=True)
+    return float(value.as_fraction()) if isinstance(value, z3.RatNumRef) else None
+
+
 @dataclass
 class Engine:
     """A lowered model: its text and constants, and the Z3 engine that holds it."""
@@ -214,10 +220,18 @@ class SmtBackend(Backend[Engine, z3.CheckSatResult]):
         lowering = Lowering(model)
         return Engine(lowering, lowering.engine(optimise), optimise)
 
-    def run(self, lowered: Engine, time_limit: float | None) -> z3.CheckSatResult:
+    def run(self, lowered: Engine, time_limit: float | None, watch: Watch) -> z3.CheckSatResult:
+        """Z3's check; the optimiser tells ``watch`` each better plan's objective (Z3 gives no bound on
+        the way), and the context's interrupt stops it as its timeout does."""
+        engine = lowered.engine
+        engine.set(ctrl_c=False)  # Z3 would take Ctrl-C for itself and end the check; it is the command line's
         if time_limit is not None:
-            lowered.engine.set(timeout=max(1, round(time_limit * 1000)))
-        return lowered.engine.check()
+            engine.set(timeout=max(1, round(time_limit * 1000)))
+        if isinstance(engine, z3.Optimize) and engine.objectives():
+            objective = engine.objectives()[0]
+            engine.set_on_model(lambda found: watch.improved(_value(found, objective)))
+        watch.interrupt_with(engine.ctx.interrupt)
+        return engine.check()
 
     def read_back(self, lowered: Engine, answer: z3.CheckSatResult) -> Result:
         lowering, engine = lowered.lowering, lowered.engine

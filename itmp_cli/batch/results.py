@@ -20,7 +20,7 @@ from typing import Any, TextIO
 from ..io_util import write_atomic
 from ..jobs.runner import Folder, Options, Report, run_jobs
 from ..plan import dumps
-from .worker import Outcome, Task, warm_up
+from .worker import Outcome, Task, proof, warm_up
 
 
 class Results(Folder[Task, Outcome]):
@@ -69,7 +69,13 @@ class Results(Folder[Task, Outcome]):
         return outcome.plan_text is None
 
     def describe(self, outcome: Outcome) -> tuple[str, float]:
-        return outcome.status, outcome.seconds
+        """The status with what the plan's proof covers (``optimal, global``) or what stopped its search."""
+        said = [outcome.status]
+        if outcome.optimality is not None:
+            said.append(outcome.optimality)
+        if outcome.stopped_by is not None:
+            said.append(f"stopped by the {outcome.stopped_by}" if outcome.stopped_by == "time limit" else outcome.stopped_by)
+        return ", ".join(said), outcome.seconds
 
     def close(self, tasks: list[Task]) -> None:
         """One line per finished mission, in the manifest's order: the latest the summary holds for it,
@@ -100,6 +106,7 @@ class Results(Folder[Task, Outcome]):
                 0,
                 status=data["status"],
                 objective=data["objective"]["value"],
+                **proof(data),
                 solver=data["solver"]["name"],
                 horizon=data["horizon"],
             )

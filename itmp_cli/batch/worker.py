@@ -8,6 +8,7 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 from ..errors import ItmpError
 from ..jobs.job import input_key, worker_id
@@ -57,6 +58,13 @@ class Outcome:
     message: str | None = None
     status: str = ""
     objective: float | None = None
+    optimality: str | None = None
+    """The plan's: ``global``, ``horizon`` or None (not proven)."""
+    bound: float | None = None
+    gap: float | None = None
+    """``(value − bound) / value`` (the Euclidean refinement's own gap for that objective); None without a bound."""
+    stopped_by: str | None = None
+    """What ended the search before it was done: ``time limit``; None if nothing did."""
     solver: str | None = None
     horizon: int | None = None
     build_ms: float | None = None
@@ -84,13 +92,14 @@ def plan_task(task: Task) -> Outcome:
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, RECURSION_ROOM))
     try:
-        plan, warnings = plan_texts(task.spec_text, task.spec_path, task.world_text, task.world_path, task.request, started)
+        planned = plan_texts(task.spec_text, task.spec_path, task.world_text, task.world_path, task.request, started)
     except ItmpError as e:
         return failure(task, e.exit_code, str(e), time.monotonic() - started)
     except Exception as e:  # a bug of ours: one mission's record, not the whole batch
         return failure(task, 3, f"internal error: {type(e).__name__}: {e}", time.monotonic() - started)
     finally:
         sys.setrecursionlimit(limit)
+    plan = planned.plan
     data = plan.to_json(timing=False)
     return Outcome(
         task.name,
@@ -98,14 +107,26 @@ def plan_task(task: Task) -> Outcome:
         plan_text=dumps(data),
         status=plan.status,
         objective=data["objective"]["value"],
+        **proof(data),
+        stopped_by=planned.planner.stopped_by,
         solver=plan.solver,
         horizon=plan.horizon,
         build_ms=round(plan.build_ms, 1),
         solve_ms=round(plan.solve_ms, 1),
         seconds=time.monotonic() - started,
         worker=worker_id(),
-        warnings=tuple(warnings),
+        warnings=tuple(planned.warnings),
     )
+
+
+def proof(plan_json: dict) -> dict[str, Any]:
+    """What a plan says of its proof: ``optimality``, ``bound`` and ``gap`` (Outcome's fields)."""
+    objective = plan_json["objective"]
+    value, bound = objective["value"], objective.get("bound")
+    gap = objective.get("gap")
+    if gap is None and bound is not None:
+        gap = round(max(value - bound, 0.0) / value, 6) if value > 0 else 0.0
+    return {"optimality": plan_json.get("optimality"), "bound": bound, "gap": gap}
 
 
 def failure(task: Task, exit_code: int, message: str, seconds: float = 0.0) -> Outcome:

@@ -19,10 +19,22 @@ from ..io_util import write_atomic_with
 from ..render import render
 from .mission import load, read_inputs, valid_plan
 from .runs import batch, bench
-from .terminal import check_writable, emit, format_name, reported, say, seconds, shows_progress, solver_option, warner
+from .terminal import (
+    check_writable,
+    emit,
+    format_name,
+    reported,
+    say,
+    seconds,
+    shows_progress,
+    solver_option,
+    stopping,
+    warner,
+)
 
 if TYPE_CHECKING:
     from ..backends import Backend
+    from ..world import World
 
 app = typer.Typer(
     add_completion=False,
@@ -78,7 +90,11 @@ def plan(
         help="Solver: auto (no solver when exact geometry settles the mission, else CP-SAT for exact integer models "
         "and HiGHS for the rest), cpsat, highs, z3, cbc, or another one 'itmp solvers' lists.",
     ),
-    time_limit: float | None = typer.Option(None, callback=seconds, help="Seconds for the whole search (at least 0.01)."),
+    time_limit: float | None = typer.Option(
+        None,
+        callback=seconds,
+        help="Seconds for the whole search (at least 0.01); then, as on the first Ctrl-C or SIGTERM, the best checked plan.",
+    ),
     always_solve: bool = typer.Option(
         False, "--always-solve", help="Call the solver even when the exact-geometry plan already meets the lower bound."
     ),
@@ -90,7 +106,12 @@ def plan(
         help="Output format: table, json, csv, nav2 (ROS 2 poses, YAML) or geojson (plan and world).",
     ),
     frame: str | None = typer.Option(None, help="nav2: the poses' header.frame_id [default: map]."),
-    units: str | None = typer.Option(None, help="nav2: the world's units, m or mm; poses are in metres [default: m]."),
+    units: str | None = typer.Option(
+        None, help="nav2: the world's units, m or mm; poses are in metres [default: what import-map wrote, else m]."
+    ),
+    robot: str | None = typer.Option(
+        None, help="nav2, several robots: the robot whose poses to write [default: with -o DIR, a file per robot]."
+    ),
     output: Path | None = typer.Option(None, "--output", "-o", help="Write the result to FILE (atomically) instead of stdout."),
     export_model: Path | None = typer.Option(
         None,
@@ -115,20 +136,24 @@ def plan(
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No warnings or progress on stderr."),
 ) -> None:
-    """Plan a mission: parse, encode, solve, check, print the waypoints."""
+    """Plan a mission: parse, encode, solve, check, print the waypoints. The first Ctrl-C or SIGTERM ends
+    the search with the best checked plan so far, as the time limit does; a second one aborts."""
+    from ..planning.clock import Stop
     from ..planning.planner import Request  # the planner loads here, before the clock starts
     from ..planning.run import plan_mission
     from ..render.plot import check_plot_path, render_plot
 
     with reported():
-        _check_nav2_options(format, frame, units)
+        _check_nav2_options(format, frame, units, robot)
         writer = None if export_model is None else _model_writer(solver, export_model)
         if plot is not None:
             check_plot_path(plot)
-        for target, option in ((output, "-o"), (export_model, "--export-model")):
-            check_writable(target, option)  # before the solve, not after it
+        check_writable(export_model, "--export-model")  # before the solve, not after it
+        if not (format == "nav2" and output is not None and output.is_dir()):  # a fleet's folder: checked below
+            check_writable(output, "-o")
         started = time.monotonic()  # --time-limit counts from here: loading the files is part of the run
-        mission, w = read_inputs(spec, world, margin)
+        mission, w, declared = read_inputs(spec, world, margin)
+        targets = _outputs(format, w, robot, output)
         request = Request(
             objective,
             horizon,
@@ -142,27 +167,52 @@ def plan(
         )
         warn = warner(quiet)
         report = (lambda msg: say(f"itmp: {msg}")) if shows_progress(quiet, progress) else None
-        planned = plan_mission(mission, w, request, warn, report, started)
-        if writer is not None and planned.planner.chosen is not None:
-            model = planned.planner.export_model()
-            try:
-                write_atomic_with(export_model, lambda tmp: writer.export(model, tmp))
-            except OSError as e:
-                raise InputError(f"cannot write {export_model}: {e.strerror}") from None
-        data = planned.plan.to_json(timing=not no_timing)
-        if format == "nav2" and units is None and not quiet:
-            say("warning: nav2 poses are in metres and --units was not given: the world's units are taken as metres")
-        emit(render(format, data, w, frame or "map", units or "m"), output)
-        if plot is not None:
-            render_plot(data, w, plot, title_extra=Path(mission.source).name)
+        stop = Stop()
+        with stopping(stop, quiet):
+            planned = plan_mission(mission, w, request, warn, report, started, stop)
+            if writer is not None and planned.planner.chosen is not None:
+                model = planned.planner.export_model()
+                try:
+                    write_atomic_with(export_model, lambda tmp: writer.export(model, tmp))
+                except OSError as e:
+                    raise InputError(f"cannot write {export_model}: {e.strerror}") from None
+            data = planned.plan.to_json(timing=not no_timing)
+            units = units or declared
+            if format == "nav2" and units is None and not quiet:
+                say("warning: nav2 poses are in metres and --units was not given: the world's units are taken as metres")
+            for name, target in targets:
+                emit(render(format, data, w, frame or "map", units or "m", name), target)
+            if plot is not None:
+                render_plot(data, w, plot, title_extra=Path(mission.source).name)
         for warning in planned.warnings:
             warn(warning)
 
 
-def _check_nav2_options(format: str, frame: str | None, units: str | None) -> None:
-    """``--frame`` and ``--units`` belong to ``--format nav2``."""
-    if format != "nav2" and (frame is not None or units is not None):
-        raise InputError("--frame and --units are options of --format nav2")
+def _outputs(format: str, world: World, robot: str | None, output: Path | None) -> list[tuple[str | None, Path | None]]:
+    """Where the result goes: (the robot whose nav2 poses, the file; None for stdout). A plan of several
+    robots goes to nav2 one robot at a time: ``--robot ID``, or with ``-o DIR`` a file ``DIR/ID.yaml`` each."""
+    names = [r.name for r in world.robots]
+    if robot is not None and robot not in names:
+        raise InputError(f"--robot {robot}: the world has no such robot (its robots: {', '.join(names)})")
+    if format != "nav2" or len(names) == 1 or robot is not None:
+        if output is not None and output.is_dir():
+            check_writable(output, "-o")  # says it is a folder
+        return [(None if len(names) == 1 else robot, output)]
+    if output is None or (output.exists() and not output.is_dir()):
+        raise InputError(
+            f"--format nav2 writes one robot's poses: give --robot ID, or -o DIR for a file per robot (robots: {', '.join(names)})"
+        )
+    if not output.is_dir():
+        check_writable(output, "-o")
+        output.mkdir()
+    check_writable(output / f"{names[0]}.yaml", "-o")
+    return [(name, output / f"{name}.yaml") for name in names]
+
+
+def _check_nav2_options(format: str, frame: str | None, units: str | None, robot: str | None) -> None:
+    """``--frame``, ``--units`` and ``--robot`` belong to ``--format nav2``."""
+    if format != "nav2" and (frame is not None or units is not None or robot is not None):
+        raise InputError("--frame, --units and --robot are options of --format nav2")
     if units not in (None, "m", "mm"):
         raise InputError(f"--units is m or mm, got '{units}'")
     if frame is not None and not frame.strip():
@@ -212,13 +262,14 @@ def verify(
     """Check a plan against its mission and world with the independent checker (exit 0 valid, 4 invalid), and
     print what its waypoints give: horizon, objective values, task instants."""
     from ..check.verify import recomputed
+    from ..render.table import tasks_text
     from ..spec import format_number
 
     with reported():
         mission, w = load(spec, world, quiet, margin=margin)
         data = valid_plan(plan_file, mission, w)
         derived = recomputed(mission.formula, w, data)
-        tasks = ", ".join(f"{t['task']} @ {t['k']}" for t in derived["tasks"]) or "none"
+        tasks = tasks_text(derived["tasks"])
         rows = [("horizon", str(derived["horizon"]))]
         unit = {"waypoints": " (GoTo steps)"}
         rows += [(kind, format_number(value) + unit.get(kind, "")) for kind, value in derived["objective"].items()]

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import InputError, VerificationError
+from ..errors import InputError, VerificationError, WorldError
 from .terminal import say
 
 if TYPE_CHECKING:
@@ -14,20 +15,27 @@ if TYPE_CHECKING:
     from ..world import World
 
 
-def read_inputs(spec: Path, world_path: Path | None, margin: float | None = None) -> tuple[ast.Mission, World | None]:
-    """The mission and the world (with ``--margin`` applied) as their files say, not yet bound to each other;
-    either may be standard input (``-``), not both."""
-    from ..io_util import STDIN
+DECLARED_UNITS = re.compile(r"^# Coordinates in (mm|m)\b", re.MULTILINE)
+"""The line ``itmp import-map`` writes at the top of a world: the unit of its coordinates."""
+
+
+def read_inputs(spec: Path, world_path: Path | None, margin: float | None = None) -> tuple[ast.Mission, World | None, str | None]:
+    """The mission and the world (with ``--margin`` applied) as their files say, not yet bound to each other,
+    and the units the world file declares (``DECLARED_UNITS``; None if it does not); either may be standard
+    input (``-``), not both."""
+    from ..io_util import STDIN, read_text, source_name
     from ..spec import load_formula
-    from ..world import load_world
+    from ..world import parse_world
 
     if str(spec) == STDIN and world_path is not None and str(world_path) == STDIN:
         raise InputError("only one of SPEC and WORLD can be '-' (standard input): give the other as a file")
     mission = load_formula(spec)
     if world_path is None:
-        return mission, None
-    world = load_world(world_path)
-    return mission, world if margin is None else world.with_margin(margin)
+        return mission, None, None
+    text = read_text(world_path, "the world file", WorldError)
+    world = parse_world(text, source_name(world_path))
+    declared = DECLARED_UNITS.search(text)
+    return mission, world if margin is None else world.with_margin(margin), None if declared is None else declared.group(1)
 
 
 def load(
@@ -43,7 +51,7 @@ def load(
     from ..binding import resolved
     from ..oracle.diagnose import warnings_for
 
-    mission, world = read_inputs(spec, world_path, margin)
+    mission, world, _ = read_inputs(spec, world_path, margin)
     if world is not None:
         mission = resolved(mission, world)
     if not quiet:

@@ -6,15 +6,20 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import signal
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from ..errors import InputError, ItmpError, Terminated
 from ..io_util import write_atomic
 from ..render import FORMATS
+
+if TYPE_CHECKING:
+    from ..planning.clock import Stop
 
 
 def say(message: str) -> None:
@@ -65,6 +70,30 @@ def reported() -> Iterator[None]:
         raise typer.Exit(3) from None
     finally:
         sys.setrecursionlimit(limit)
+
+
+@contextlib.contextmanager
+def stopping(stop: Stop, quiet: bool) -> Iterator[None]:
+    """The first SIGINT (Ctrl-C) or SIGTERM ends the search as its time limit would, with the best checked
+    plan so far (``stop``, planning/clock.py); a second one aborts at once (exit 130 or 143, ``reported``).
+    In the main thread only, where signals arrive."""
+
+    def handle(signum: int, frame) -> None:
+        if stop.reason is not None:
+            raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
+        name = signal.Signals(signum).name
+        if not quiet:  # os.write: a handler may run while the main thread is inside sys.stderr's write
+            again = "Ctrl-C again" if signum == signal.SIGINT else f"a second {name}"
+            os.write(2, f"itmp: {name}: ending the search with the best plan so far ({again} aborts)\n".encode())
+        stop.request(name)
+
+    signals = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.signal(s, handle) for s in signals}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def format_name(name: str) -> str:

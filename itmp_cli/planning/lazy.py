@@ -7,10 +7,13 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from ..backends import AUTO, AUTO_CHOICES, Backend, Result, Status, choose, get_backend
+from ..backends.base import Watch
 from ..errors import SolverError
 from ..model.core import Model
 from ..model.encoder import Encoding
-from .clock import Clock
+from ..plan import rounded
+from ..spec.format import format_number
+from .clock import Clock, Stop
 
 FALLBACK = AUTO_CHOICES[-1]
 """What ``auto`` turns to when its choice fails on a model: HiGHS, which takes every model."""
@@ -24,14 +27,22 @@ class Solving:
     horizon of a mission, as the rule looks only at the kind of model).
     """
 
-    def __init__(self, solver: str, time_limit: float | None, progress: Callable[[str], None], started: float | None = None):
-        """``started``: the ``time.monotonic()`` reading the time limit counts from (default: now)."""
+    def __init__(
+        self,
+        solver: str,
+        time_limit: float | None,
+        progress: Callable[[str], None],
+        started: float | None = None,
+        stop: Stop | None = None,
+    ):
+        """``started``: the ``time.monotonic()`` reading the time limit counts from (default: now); ``stop``:
+        the request to end early that the command line's signal handlers make."""
         self.chosen_by = "auto" if solver == AUTO else "user"
         self.solver = "none" if solver == AUTO else solver
         """The solver that ran last; before any solve, the one asked for ("none" for auto)."""
         self._backend: Backend | None = None
         self.progress = progress
-        self.clock = Clock(time_limit, started)
+        self.clock = Clock(time_limit, started, stop)
         self.solve_ms = 0.0
         self.used = False
         """Whether the back end was called at all (exact geometry can settle a plan without it)."""
@@ -64,7 +75,7 @@ class Solving:
         self.used = True
         while True:
             backend = self.backend_for(encoding.model)
-            result = backend.solve(encoding.model, time_limit=self.clock.remaining(), optimise=optimise)
+            result = self._run(backend, encoding, optimise)
             self.solve_ms += result.solve_ms
             solve_ms += result.solve_ms
             if result.status is Status.ERROR and self.chosen_by == "auto" and backend.name != FALLBACK:
@@ -84,3 +95,38 @@ class Solving:
             for name in hits:
                 encoding.add_obstacle(name)
             encoding.model.start = None if encoding.start_plan is None else encoding.start_from(encoding.start_plan)
+
+    def _run(self, backend: Backend, encoding: Encoding, optimise: bool) -> Result:
+        """One call of the back end, which a stop request ends (none starts after one), with a progress
+        line every few seconds while it runs."""
+        model = encoding.model
+        if self.clock.stop.reason is not None:
+            return Result(Status.UNKNOWN, message=f"{self.clock.why()} stopped the search before this solve")
+        start = model.start
+        known = optimise and start is not None and all(v in start for v, _ in model.objective.terms)
+        watch = Watch(model.objective.value(start) if known else None)  # the start is a plan: the first incumbent
+
+        def tick(watch: Watch) -> None:
+            self.progress(solving_line(encoding.K, watch, self.clock.elapsed()))
+
+        with self.clock.stop.watching(watch):
+            return backend.solve(model, time_limit=self.clock.remaining(), optimise=optimise, watch=watch, tick=tick)
+
+
+def shown(value: float) -> str:
+    """A number of a progress line, rounded as the plan's output is (plan.rounded): 26, not 25.999999999999996."""
+    return format_number(rounded(value))
+
+
+def solving_line(horizon: int, watch: Watch, seconds: float) -> str:
+    """The progress of a running solve: its horizon, the best plan's objective, the bound, the gap, the time so far."""
+    parts = [f"horizon {horizon}: solving"]
+    incumbent, bound = watch.incumbent, watch.bound
+    if incumbent is not None:
+        parts.append(f"incumbent {shown(incumbent)}")
+    if bound is not None:
+        parts.append(f"bound {shown(bound)}")
+    if incumbent is not None and bound is not None and incumbent > 0:
+        parts.append(f"gap {max(incumbent - bound, 0.0) / incumbent:.1%}")
+    parts.append(f"{seconds:.2f} s")
+    return ", ".join(parts)

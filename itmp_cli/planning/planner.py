@@ -21,6 +21,7 @@ from ..plan import Objective, Plan, Waypoint
 from ..spec import ast
 from ..world import World
 from .attempt import Attempt, HorizonSolver, steps
+from .clock import Stop
 from .lazy import Solving
 from .prior import CHANCE_TIE, Ceiling, Prior, chance_ceiling, compute_prior, larger_bound, no_plan
 from .request import DEFAULT_MAX_HORIZON, Request, parse_objectives
@@ -39,9 +40,11 @@ class Planner:
         progress: Callable[[str], None] | None = None,
         started: float | None = None,
         prefix: list[Waypoint] | None = None,
+        stop: Stop | None = None,
     ):
         """``started``: a ``time.monotonic()`` reading from which the time limit counts (default: now);
-        ``prefix``: waypoints every plan begins with (a fallback's, which then gets no contingencies itself)."""
+        ``prefix``: waypoints every plan begins with (a fallback's, which then gets no contingencies itself);
+        ``stop``: the request to end early that signal handlers make (clock.py)."""
         self.kinds = request.objectives()
         if world.uncertain and len(world.robots) > 1:
             raise InputError("doors and deadlines are for one robot only")
@@ -55,11 +58,14 @@ class Planner:
         self.mission, self.world, self.request = mission, world, request
         self.progress = progress or (lambda _msg: None)
         self.started = started
+        self.stop = Stop() if stop is None else stop
         self.horizons: HorizonSolver | None = None
         self.chosen: Attempt | None = None
         """The attempt whose plan was printed."""
         self.search_cut_short: int | None = None
-        """The horizon at which the time limit stopped the search for a better plan, if it did."""
+        """The horizon at which the time limit or a stop request ended the search for a better plan, if one did."""
+        self.stopped_by: str | None = None
+        """What ended the search before it was done (``time limit``, ``SIGINT``, ``SIGTERM``), if anything did."""
         self.search_ran_out = False
         """The search reached --max-horizon while its plans may still have improved."""
         self.search_global = False
@@ -72,9 +78,9 @@ class Planner:
     def prepare(self) -> HorizonSolver:
         """Exact geometry before any solve (may raise NoPlanError); done once, by the first call."""
         if self.horizons is None:
-            solving = Solving(self.request.solver, self.request.time_limit, self.progress, self.started)
+            solving = Solving(self.request.solver, self.request.time_limit, self.progress, self.started, self.stop)
             request = self.request
-            with solving.clock.interrupting("the time limit ran out in the exact geometry, before any horizon was solved"):
+            with solving.clock.interrupting("in the exact geometry, before any horizon was solved"):
                 ceiling = self._ceiling()
                 if ceiling is not None and ceiling.chance < CHANCE_TIE and Objective.SUCCESS in self.kinds:
                     # Every plan fails: success is 0 for all, and the remaining objectives decide (docs/semantics.md).
@@ -168,6 +174,10 @@ class Planner:
         outcome = search(horizons, self.request.horizon, self.max_horizon)
         found = self.chosen = outcome.best
         self.search_cut_short, self.search_ran_out, self.search_global = outcome.cut_short, outcome.ran_out, outcome.global_
+        clock = horizons.solving.clock
+        unproven = self._status(found.result) is Status.FEASIBLE and self.kinds != (Objective.FEASIBLE,)
+        if clock.stopped() and (outcome.cut_short is not None or unproven):  # not a gap a Euclidean refinement left
+            self.stopped_by = clock.cause()
         traces = found.encoding.trace(found.result.values)
         robots = traces if isinstance(traces, dict) else None
         plan = Plan(
@@ -259,7 +269,7 @@ class Planner:
             if ceiling.chance < CHANCE_TIE:  # no sets: no plan at all, the usual "no plan avoids it"
                 return None, f"no fallback has a chance above 0 ({ceiling.because})" if ceiling.sets else None
         try:
-            fallback = Planner(self.mission, world, request, prefix=prefix).plan()
+            fallback = Planner(self.mission, world, request, prefix=prefix, stop=self.stop).plan()
         except NoPlanError:
             return None, None
         except SolverError as e:

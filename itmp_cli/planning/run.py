@@ -15,6 +15,7 @@ from ..world import World
 from .request import Request
 
 if TYPE_CHECKING:
+    from .clock import Stop
     from .planner import Planner
 
 
@@ -56,16 +57,18 @@ def plan_mission(
     warn: Callable[[str], None],
     progress: Callable[[str], None] | None = None,
     started: float | None = None,
+    stop: Stop | None = None,
 ) -> Planned:
     """Bind and check the mission (``check_mission``; its warnings go to ``warn`` at once, before the
     planning, which may end without a plan), then plan; ``Planner.plan`` has the independent checker
-    judge the plan. The time limit counts from ``started`` (default: now)."""
+    judge the plan. The time limit counts from ``started`` (default: now); ``stop`` ends the search
+    early, with the best checked plan so far, when a signal handler asks it to."""
     from .planner import Planner
 
     mission, warnings = check_mission(mission, world)
     for warning in warnings:
         warn(warning)
-    planner = Planner(mission, world, request, progress, started=started)
+    planner = Planner(mission, world, request, progress, started=started, stop=stop)
     plan = planner.plan()
     return Planned(planner, plan, plan_warnings(planner, plan, request))
 
@@ -80,14 +83,14 @@ def load_texts(spec_text: str, spec_path: str, world_text: str, world_path: str)
 
 def plan_texts(
     spec_text: str, spec_path: str, world_text: str, world_path: str, request: Request, started: float | None = None
-) -> tuple[Plan, list[str]]:
-    """Parse and plan (``plan_mission``); the plan and every warning. The time limit counts from
-    ``started`` (default: now), so parsing is part of it, as in ``itmp plan``."""
+) -> Planned:
+    """Parse and plan (``plan_mission``), with every warning, the mission's own too, in ``warnings``. The
+    time limit counts from ``started`` (default: now), so parsing is part of it, as in ``itmp plan``."""
     started = time.monotonic() if started is None else started
     mission, world = load_texts(spec_text, spec_path, world_text, world_path)
     warnings: list[str] = []
     planned = plan_mission(mission, world, request, warnings.append, started=started)
-    return planned.plan, [*warnings, *planned.warnings]
+    return Planned(planned.planner, planned.plan, [*warnings, *planned.warnings])
 
 
 def plan_warnings(planner: Planner, plan: Plan, request: Request) -> list[str]:
@@ -100,17 +103,27 @@ def plan_warnings(planner: Planner, plan: Plan, request: Request) -> list[str]:
         )
     elif plan.success is not None and plan.success["probability"] == 0:
         found.append("this plan cannot succeed: its chance is 0: no speed of the robot meets the deadline on this route")
-    limited = request.time_limit is not None and "euclidean" not in request.objective  # else a gap may be the reason
+    from .clock import TIME_LIMIT, phrase
+
+    stopped = planner.stopped_by
+    signalled = stopped is not None and stopped != TIME_LIMIT
+    limited = signalled or (request.time_limit is not None and "euclidean" not in request.objective)  # else a gap may be why
     if plan.status == "feasible" and request.objective != "feasible" and limited:
-        advice = (
-            "a longer --time-limit may prove it"
-            if plan.solver == "cpsat"
-            else "another --solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)"
-        )
-        found.append(f"the time limit stopped {plan.solver} before it proved this plan optimal; {advice}")
+        if signalled:
+            found.append(
+                f"{phrase(stopped)} stopped the search before this plan was proven optimal: it is the best checked plan "
+                "found so far"
+            )
+        else:
+            advice = (
+                "a longer --time-limit may prove it"
+                if plan.solver == "cpsat"
+                else "another --solver may prove it sooner (docs/benchmarks.md compares them on pick-and-drop missions)"
+            )
+            found.append(f"the time limit stopped {plan.solver} before it proved this plan optimal; {advice}")
     elif planner.search_cut_short is not None:
         found.append(
-            f"the time limit stopped the search at horizon {planner.search_cut_short}, so a larger "
+            f"{phrase(stopped or TIME_LIMIT)} stopped the search at horizon {planner.search_cut_short}, so a larger "
             "horizon may still hold a better plan (optimality: horizon means this horizon only)"
         )
     elif planner.search_ran_out:

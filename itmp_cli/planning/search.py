@@ -12,6 +12,7 @@ from ..spec import ast
 from ..spec.format import format_number
 from ..spec.reach import patience, temporal_reach
 from .attempt import Attempt, HorizonSolver, steps, tolerance
+from .lazy import shown
 from .prior import no_plan
 
 
@@ -19,7 +20,7 @@ from .prior import no_plan
 class Outcome:
     best: Attempt
     cut_short: int | None = None
-    """The horizon at which the time limit stopped the search for a better plan, if it did."""
+    """The horizon at which the time limit or a stop request ended the search for a better plan, if one did."""
     ran_out: bool = False
     """The search reached the largest horizon allowed while its plans may still have improved."""
     global_: bool = False
@@ -59,9 +60,10 @@ def _raised(horizons: HorizonSolver, max_horizon: int) -> Outcome:
     ran_out = False
     answered: set[int] = set()  # horizons whose answer is proven: their optimum, nothing better, or no plan
     told = False
+    clock = horizons.solving.clock
     for horizon in range(_lowest(horizons, last), last + 1):
-        if best is not None and horizons.solving.clock.out_of_time():
-            cut_short = horizon  # no time left to ask this horizon for a better plan
+        if best is not None and clock.stopped():
+            cut_short = horizon  # no time left, or asked to stop: this horizon is not asked for a better plan
             break
         current = horizons.attempt(horizon, None if best is None else best.scores[0])
         status = current.result.status
@@ -76,7 +78,7 @@ def _raised(horizons: HorizonSolver, max_horizon: int) -> Outcome:
                 break
             _raise_for(horizons, current.result, horizon, fixed=False)
         if best is not None and (status is Status.CUTOFF or not improves(current.scores, best.scores)):
-            if status is Status.FEASIBLE and horizons.solving.clock.deadline is not None:  # a limit left this horizon unproven
+            if status is Status.FEASIBLE and clock.limited():  # a limit or a stop left this horizon unproven
                 cut_short = horizon
                 break
             if not capped and _patience_spent(horizons, best, horizon, wait):
@@ -110,11 +112,11 @@ def _lowest(horizons: HorizonSolver, last: int) -> int:
     if first is None or steps(first) > last or horizons.chance:
         return max(1, len(horizons.prefix))
     lowest = steps(first)
-    bound = "" if horizons.prior.bound is None else f"; lower bound {format_number(horizons.prior.bound)}"
+    bound = "" if horizons.prior.bound is None else f"; lower bound {shown(horizons.prior.bound)}"
     robots = first.values() if isinstance(first, dict) else [first]
     length = sum(manhattan_length(waypoints) for waypoints in robots)
     horizons.solving.progress(
-        f"exact geometry: a checked plan of {lowest} steps, length {format_number(round(length, 3))}, where the search starts{bound}"
+        f"exact geometry: a checked plan of {lowest} steps, length {shown(length)}, where the search starts{bound}"
     )
     return lowest
 
@@ -136,7 +138,7 @@ def _unbeatable(horizons: HorizonSolver, current: Attempt) -> bool:
     if horizons.kinds == (Objective.FEASIBLE,):
         return True
     if horizons.meets_bound(current.result):
-        horizons.solving.progress(f"the plan meets the lower bound {format_number(horizons.prior.bound)}: no horizon does better")
+        horizons.solving.progress(f"the plan meets the lower bound {shown(horizons.prior.bound)}: no horizon does better")
         return True
     if horizons.meets_ceiling(current):
         horizons.solving.progress(f"the plan is as likely as any can be ({horizons.ceiling.because}): no horizon does better")
@@ -148,13 +150,13 @@ def _report(horizons: HorizonSolver, current: Attempt, best: Attempt | None) -> 
     """One progress line per horizon: its answer, the best value so far, the bound, the time so far."""
     result, parts = current.result, [f"horizon {current.encoding.K}: {current.result.status.value}"]
     if result.status.has_plan:
-        parts.append(f"value {format_number(round(current.scores[0], 6))}")  # no float noise: 54600, not 54600.000000000146
+        parts.append(f"value {shown(current.scores[0])}")  # no float noise: 54600, not 54600.000000000146
         if current.settled:
             parts.append("by exact geometry, no solver")
     if best is not None:
-        parts.append(f"best so far {format_number(round(best.scores[0], 6))}")
+        parts.append(f"best so far {shown(best.scores[0])}")
     if horizons.prior.bound is not None and (result.status.has_plan or best is not None):  # beside a value it bounds
-        parts.append(f"bound {format_number(horizons.prior.bound)}")
+        parts.append(f"bound {shown(horizons.prior.bound)}")
     parts.append(f"{horizons.solving.clock.elapsed():.2f} s")
     horizons.solving.progress(", ".join(parts))
 
@@ -188,6 +190,9 @@ def _raise_for(horizons: HorizonSolver, result: Result, horizon: int, fixed: boo
             more,
         )
     hint = "".join(f"; {h}" for h in _chance_hint(horizons))
+    clock = horizons.solving.clock
+    if clock.stop.reason is not None:
+        raise SolverError(f"{clock.why()} stopped the search at horizon {horizon}, before any plan was found{hint}")
     raise SolverError(f"{horizons.solving.solver} reached the time limit at horizon {horizon} without finding a plan{hint}")
 
 

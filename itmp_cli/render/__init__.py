@@ -12,14 +12,24 @@ if TYPE_CHECKING:
 FORMATS = ("table", "json", "csv", "nav2", "geojson")
 
 
-def render(format_name: str, plan: dict[str, Any], world: World | None = None, frame: str = "map", units: str = "m") -> str:
+def render(
+    format_name: str,
+    plan: dict[str, Any],
+    world: World | None = None,
+    frame: str = "map",
+    units: str = "m",
+    robot: str | None = None,
+) -> str:
     """The plan in one of FORMATS; each renderer is imported only when asked for.
 
-    ``geojson`` draws the world too, so it needs it; ``frame`` and ``units`` are nav2's (docs/output.md)."""
-    if format_name in ("nav2", "geojson") and len(robots_of(plan)) > 1:
+    ``geojson`` draws the world too, so it needs it; ``frame``, ``units`` and ``robot`` (whose poses, in a
+    plan of several robots) are nav2's (docs/output.md)."""
+    several = len(robots_of(plan)) > 1
+    if several and (format_name == "geojson" or (format_name == "nav2" and robot is None)):
         from ..errors import InputError
 
-        raise InputError(f"--format {format_name} writes one robot's plan; a plan of several robots is json, table or csv")
+        hint = " (--format nav2: one robot's with --robot ID, or a file per robot with -o DIR)" if format_name == "nav2" else ""
+        raise InputError(f"--format {format_name} writes one robot's plan; a plan of several robots is json, table or csv{hint}")
     if format_name == "table":
         from .table import render_table
 
@@ -35,7 +45,7 @@ def render(format_name: str, plan: dict[str, Any], world: World | None = None, f
     if format_name == "nav2":
         from .nav2 import render_nav2
 
-        return render_nav2(plan, frame, units)
+        return render_nav2(plan, frame, units, world, robot if several else None)
     if format_name == "geojson":
         if world is None:
             raise ValueError("the geojson format draws the world: pass it")

@@ -101,7 +101,7 @@ def render_table(plan: dict[str, Any]) -> str:
         ("solver", _solver(plan["solver"])),
         ("horizon", str(plan["horizon"])),
         ("verified", "yes" if plan.get("verified") else "no"),
-        ("tasks", ", ".join(f"{t['task']} @ {t['k']}" for t in plan["tasks"]) or "none"),
+        ("tasks", tasks_text(plan["tasks"])),
         *_success(plan.get("success")),
     ]
     if "build_ms" in plan["solver"]:
@@ -110,6 +110,21 @@ def render_table(plan: dict[str, Any]) -> str:
     lines = [line.rstrip() for table in tables for line in plain_text(table).splitlines()]
     lines += [f"{k.ljust(width)}  {v}" for k, v in summary]
     return "\n".join(lines) + "\n"
+
+
+def tasks_text(tasks: list[dict[str, Any]]) -> str:
+    """The tasks line: each event once, a task that holds at consecutive instants as one range
+    (``GoTo(east)@r1 @ 3–5``, a robot staying where it arrived), in the order of their first instants."""
+    runs: list[list[Any]] = []
+    latest: dict[str, list[Any]] = {}
+    for t in tasks:  # sorted by instant
+        run = latest.get(t["task"])
+        if run is not None and run[2] == t["k"] - 1:
+            run[2] = t["k"]
+            continue
+        latest[t["task"]] = run = [t["task"], t["k"], t["k"]]
+        runs.append(run)
+    return ", ".join(f"{task} @ {first}" + ("" if last == first else f"–{last}") for task, first, last in runs) or "none"
 
 
 def _success(success: dict[str, Any] | None) -> list[tuple[str, str]]:

@@ -16,6 +16,7 @@ from ortools.sat.python import cp_model
 
 from itmp_cli.backends import Result, Status, available_solvers, get_backend
 from itmp_cli.backends.cpsat import CpSatBackend
+from itmp_cli.backends.base import Watch
 from itmp_cli.errors import InputError
 from itmp_cli.model.core import Implication, LinExpr, Literal, Model, eq, ge, le
 from itmp_cli.model.encoder import Encoding
@@ -351,7 +352,7 @@ def test_cp_sat_statuses_map_to_ours() -> None:
     m = Model()
     m.binary("b")
     lowering, any_plan = CPSAT.lower(m, optimise=True), CPSAT.lower(m, optimise=False)
-    solver, _ = CPSAT.run(lowering, time_limit=None)
+    solver, _ = CPSAT.run(lowering, time_limit=None, watch=Watch())
     assert CPSAT.read_back(lowering, (solver, cp_model.MODEL_INVALID)).status is Status.ERROR
     unknown = CPSAT.read_back(lowering, (solver, cp_model.UNKNOWN))
     assert unknown.status is Status.UNKNOWN and unknown.message
