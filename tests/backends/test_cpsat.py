@@ -15,8 +15,8 @@ from ortools.sat import cp_model_pb2
 from ortools.sat.python import cp_model
 
 from itmp_cli.backends import Result, Status, available_solvers, get_backend
-from itmp_cli.backends.cpsat import CpSatBackend
 from itmp_cli.backends.base import Watch
+from itmp_cli.backends.cpsat import CpSatBackend
 from itmp_cli.errors import InputError
 from itmp_cli.model.core import Implication, LinExpr, Literal, Model, eq, ge, le
 from itmp_cli.model.encoder import Encoding
