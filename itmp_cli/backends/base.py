@@ -96,7 +96,7 @@ class Watch:
             interrupt()
 
     def abort(self) -> None:
-        """End the solve at once; its answer is not wanted."""
+        """End the solve at once; its answer is not wanted. May be called again, for what started since."""
         with self._lock:
             self.stopped = True
             end = self._kill or self._interrupt
@@ -133,6 +133,8 @@ def watched(work: Callable[[], Answer], watch: Watch, tick: Callable[[Watch], No
         except BaseException:
             watch.abort()
             thread.join(ABORT_WAIT)
+            if thread.is_alive():  # still setting up (writing a model): what it started since goes too
+                watch.abort()
             raise
     if "error" in box:
         raise box["error"]  # type: ignore[misc]

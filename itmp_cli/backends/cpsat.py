@@ -333,6 +333,13 @@ class CpSatBackend(Backend[Lowering, tuple["cp_model.CpSolver", "cp_model.CpSolv
             def on_solution_callback(self) -> None:
                 if lowered.grid.objective is not None:
                     watch.improved(self.objective_value, self.best_objective_bound)
+                if watch.stopped:  # a stop that came as the search started, before it could be stopped
+                    self.stop_search()
+
+        def bound(value: float) -> None:
+            watch.improved(bound=value)
+            if watch.stopped:
+                solver.stop_search()
 
         solver = cp_model.CpSolver()
         solver.parameters.num_workers = WORKERS
@@ -342,8 +349,10 @@ class CpSatBackend(Backend[Lowering, tuple["cp_model.CpSolver", "cp_model.CpSolv
         if time_limit is not None:
             solver.parameters.max_time_in_seconds = max(0.0, time_limit)
         if lowered.grid.objective is not None:
-            solver.best_bound_callback = lambda bound: watch.improved(bound=bound)
-        watch.interrupt_with(solver.stop_search)
+            solver.best_bound_callback = bound
+        watch.interrupt_with(solver.stop_search)  # a no-op until the search has started: the callbacks look again
+        if watch.stopped:
+            solver.parameters.max_time_in_seconds = 0.0
         return solver, solver.solve(lowered.cp, Reporter())
 
     def read_back(self, lowered: Lowering, answer: tuple[cp_model.CpSolver, cp_model.CpSolverStatus]) -> Result:

@@ -12,7 +12,7 @@ import subprocess
 import sys
 import tempfile
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import pulp
@@ -54,26 +54,33 @@ def _children_reaped(solver, watch: Watch) -> Iterator[None]:
     solver.tmpDir = folder
     started: list[subprocess.Popen] = []
     plain_popen = subprocess.Popen
+    aborted = False
 
     class Recorded(plain_popen):  # type: ignore[misc, valid-type]
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             started.append(self)
             if watch.stopped:  # the stop came while PuLP wrote the model
-                self.send_signal(signal.SIGINT)
+                self.send_signal(signal.SIGKILL if aborted else signal.SIGINT)
 
-    def signalled(signum: int) -> Callable[[], None]:
-        def send() -> None:
-            for child in list(started):
-                if child.poll() is None:
-                    child.send_signal(signum)
+    def interrupt() -> None:
+        for child in list(started):
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
 
-        return send
+    def kill() -> None:
+        """Called from the waiting thread, which may not wait for this one (base.watched): the files go now."""
+        nonlocal aborted
+        aborted = True
+        for child in list(started):
+            if child.poll() is None:
+                child.kill()
+        shutil.rmtree(folder, ignore_errors=True)
 
     if isinstance(solver, pulp.COIN_CMD):
         log = solver.optionsDict["logPath"] = os.path.join(folder, "cbc.log")
         watch.poll = CbcLog(log, watch).read
-    watch.interrupt_with(signalled(signal.SIGINT), signalled(signal.SIGKILL))
+    watch.interrupt_with(interrupt, kill)
     subprocess.Popen = Recorded  # type: ignore[misc]
     try:
         yield

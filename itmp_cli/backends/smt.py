@@ -229,9 +229,15 @@ class SmtBackend(Backend[Engine, z3.CheckSatResult]):
             engine.set(timeout=max(1, round(time_limit * 1000)))
         if isinstance(engine, z3.Optimize) and engine.objectives():
             objective = engine.objectives()[0]
-            engine.set_on_model(lambda found: watch.improved(_value(found, objective)))
+
+            def improved(found: z3.ModelRef) -> None:
+                watch.improved(_value(found, objective))
+                if watch.stopped:  # a stop that came as the check started, when an interrupt does nothing
+                    engine.ctx.interrupt()
+
+            engine.set_on_model(improved)
         watch.interrupt_with(engine.ctx.interrupt)
-        return engine.check()
+        return z3.unknown if watch.stopped else engine.check()
 
     def read_back(self, lowered: Engine, answer: z3.CheckSatResult) -> Result:
         lowering, engine = lowered.lowering, lowered.engine
