@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import enum
+import math
 import signal
 import threading
 import time
@@ -73,6 +74,9 @@ class Watch:
         self._lock = threading.RLock()  # a signal handler may call stop while this thread holds it
 
     def improved(self, incumbent: float | None = None, bound: float | None = None) -> None:
+        """A better plan's objective, a better bound (a solver's infinities, for none yet, are left out)."""
+        incumbent = incumbent if incumbent is not None and math.isfinite(incumbent) else None
+        bound = bound if bound is not None and math.isfinite(bound) else None
         with self._lock:
             if incumbent is not None and (self.incumbent is None or incumbent < self.incumbent):
                 self.incumbent = incumbent

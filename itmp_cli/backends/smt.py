@@ -228,12 +228,12 @@ class SmtBackend(Backend[Engine, z3.CheckSatResult]):
         if time_limit is not None:
             engine.set(timeout=max(1, round(time_limit * 1000)))
         if isinstance(engine, z3.Optimize) and engine.objectives():
-            objective = engine.objectives()[0]
+            objective, context = engine.objectives()[0], engine.ctx  # not the engine: z3 keeps the callback while it lives
 
             def improved(found: z3.ModelRef) -> None:
                 watch.improved(_value(found, objective))
                 if watch.stopped:  # a stop that came as the check started, when an interrupt does nothing
-                    engine.ctx.interrupt()
+                    context.interrupt()
 
             engine.set_on_model(improved)
         watch.interrupt_with(engine.ctx.interrupt)
