@@ -20,6 +20,7 @@ from ..errors import InputError
 from ..io_util import write_atomic
 from ..oracle.geometry import free, manhattan_shortest_path
 from ..world import Interval, Rect, pose_offset
+from . import realmap as floorplans
 
 ROOM = 10_000
 """Side of the square room of the passages, clutter and pickdrop families (mm)."""
@@ -321,6 +322,16 @@ def fleet(size: int) -> Scenario:
     return Scenario("fleet", size, f"fleet-{robots}-{tasks}", mission, world)
 
 
+# --------------------------------------------------------------------------- realmap
+
+
+def realmap(size: int) -> Scenario:
+    """A floor plan at map resolution (bench/realmap.py): ``size`` is the number of rectangles, in tens,
+    plus the mission's digit (``realmap 2001``: 2,000 rectangles, one pick-and-drop then home)."""
+    made = floorplans.realmap(size)
+    return Scenario("realmap", size, made["name"], made["mission"], made["world"])
+
+
 # --------------------------------------------------------------------------- shared
 
 
@@ -331,6 +342,7 @@ FAMILIES: dict[str, Callable[[int], Scenario]] = {
     "clutter": clutter,
     "pickdrop": pickdrop,
     "fleet": fleet,
+    "realmap": realmap,
 }
 
 

@@ -12,6 +12,7 @@ chains with the fewest steps (``steps.py``), distance tables and the distance to
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -19,8 +20,8 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from ..world import ConvexPolygon, Pt, Rect
-from .hanan import HananGrid
-from .plane import as_point, free
+from .hanan import HananGrid, as_arrays
+from .plane import as_point, free, free_points
 from .steps import FAR, fewest_steps
 from .visibility import VisibilityGraph
 
@@ -59,10 +60,17 @@ def manhattan_distance_to_box(
     grid = HananGrid([origin, *corners], workspace, obstacles)
     edge = [(x, y) for x in grid.xs if x_lo <= x <= x_hi for y in (y_lo, y_hi)]
     edge += [(x, y) for y in grid.ys if y_lo <= y <= y_hi for x in (x_lo, x_hi)]
-    targets = sorted({p for p in edge if free(p, workspace, obstacles)})
+    targets = sorted(set(free_points(edge, workspace, obstacles)))
     if not targets or len(targets) > MAX_BOX_TARGETS or not free(origin, workspace, obstacles):
         return None
-    found = grid.search({origin: 0.0}, targets)
+    if as_arrays(grid, 1):
+        from .field import Fields, WindowTooLarge
+
+        with contextlib.suppress(WindowTooLarge):
+            field = Fields(grid).settle({grid.cell(origin): 0.0}, [grid.cell(t) for t in targets], nearest=True)
+            nearest = min(field.at(*grid.cell(t)) for t in targets)
+            return nearest if math.isfinite(nearest) else None
+    found = grid.search({origin: 0.0}, targets, toward=box)
     return min((cost for cost, _ in found.values()), default=None)
 
 
@@ -90,7 +98,18 @@ def chain_cost(
     obstacles: Sequence[Rect],
     metric: str = "manhattan",
 ) -> float | None:
-    """Least total length of visiting one candidate of every stage in order, starting at ``start``."""
+    """Least total length of visiting one candidate of every stage in order, starting at ``start``: on a
+    large grid of rectangles one distance field per stage over a window of arrays (field.py), else
+    ``chain_path``'s."""
+    if metric == "manhattan" and not any(isinstance(o, ConvexPolygon) for o in obstacles):
+        origin = as_point(start)
+        layers = [[c for c in map(as_point, stage) if free(c, workspace, obstacles)] for stage in stages]
+        grid = HananGrid([origin, *(c for layer in layers for c in layer)], workspace, obstacles)
+        if as_arrays(grid, len(layers)) and free(origin, workspace, obstacles):
+            from .field import WindowTooLarge, chain_on_windows
+
+            with contextlib.suppress(WindowTooLarge):
+                return chain_on_windows(grid, origin, layers)
     chain = chain_path(start, stages, workspace, obstacles, metric)
     return None if chain is None else chain.cost
 
@@ -194,7 +213,7 @@ def fewest_step_chain(
             stays.append(stay)
             for (_, steps), _ in stay:
                 enough[c] = min(enough.get(c, FAR), steps - after[s])
-        found = fewest_steps(grid, sources, [c for _, c in layer], enough)
+        found = fewest_steps(grid, sources, [c for _, c in layer], enough, searches=len(layers))
         new_labels: list[tuple[float, int] | None] = []
         hops: list[tuple[int, tuple[Pt, ...]] | None] = []
         for (_, c), stay in zip(layer, stays):
@@ -238,9 +257,15 @@ def _before(a: tuple[float, int], b: tuple[float, int], tolerance: float) -> boo
 
 def distance_table(points: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]) -> dict[Pt, dict[Pt, float]]:
     """The exact Manhattan distance between every two of ``points`` that are free and connected: one
-    grid for all of them and one search from each (for orders over a few task poses, oracle/tours.py)."""
+    grid for all of them and one search from each (for orders over a few task poses, oracle/tours.py; the
+    legs of a fleet, oracle/legs.py), over a window of arrays on a large grid (field.py)."""
     nodes = list(dict.fromkeys(as_point(p) for p in points if free(p, workspace, obstacles)))
     grid = HananGrid(nodes, workspace, obstacles)
+    if as_arrays(grid, len(nodes)):
+        from .field import WindowTooLarge, table_on_windows
+
+        with contextlib.suppress(WindowTooLarge):
+            return table_on_windows(grid, nodes)
     return {p: {q: found[0] for q, found in grid.search({p: 0.0}, nodes).items()} for p in nodes}
 
 

@@ -6,13 +6,31 @@ fewest side-rule steps among its shortest paths are ``steps.py``'s.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
+import sys
 from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from ..world import Pt, Rect
-from .plane import boxes_meeting
+from .plane import Box, boxes_meeting
+
+if TYPE_CHECKING:
+    import numpy as np
+
+ARRAYS_FROM = 100_000
+"""Grid nodes times searches from which a computation searches windows as arrays (field.py: numpy and
+scipy, whose loading costs about what the A* spends on that much); below, the A* here, which loads nothing."""
+ARRAYS_LOADED_FROM = 5_000
+"""Grid nodes from which the arrays are used once scipy is loaded anyway."""
+
+
+def as_arrays(grid: HananGrid, searches: int) -> bool:
+    """Whether ``searches`` searches of ``grid`` go to field.py's arrays (docs/benchmarks.md, "Maps")."""
+    loaded = "scipy.sparse.csgraph" in sys.modules
+    return grid.size * searches >= ARRAYS_FROM or (loaded and grid.size >= ARRAYS_LOADED_FROM)
 
 
 class HananGrid:
@@ -29,30 +47,78 @@ class HananGrid:
     cells of each strip between two columns, are kept as sorted intervals (``_Blocked``), so the grid
     costs memory in proportion to the obstacles times the lines they cross, never rows times columns,
     and no single operation grows with the grid's area (a timer signal can stop a search at once).
-    The searches keep their labels in dicts of the nodes they reach.
+    The searches keep their labels in dicts of the nodes they reach. Large grids are searched over
+    windows held as arrays instead (field.py), which read the obstacles' index ranges (``box_ranges``).
     """
 
     def __init__(self, terminals: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]):
-        boxes = boxes_meeting(workspace, obstacles)
-        self.xs = xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
-        self.ys = ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
-        self.rows, self.columns, self.strips = _Blocked(), _Blocked(), _Blocked()
+        self.boxes = boxes = boxes_meeting(workspace, obstacles)
+        self.xs = _grid_lines(workspace.x.lo, workspace.x.hi, [p[0] for p in terminals], [c for b in boxes for c in b[:2]])
+        self.ys = _grid_lines(workspace.y.lo, workspace.y.hi, [p[1] for p in terminals], [c for b in boxes for c in b[2:]])
+
+    @property
+    def size(self) -> int:
+        """The number of grid nodes, free or not."""
+        return len(self.xs) * len(self.ys)
+
+    @functools.cached_property
+    def _blocked(self) -> tuple[_Blocked, _Blocked, _Blocked]:
         """Blocked gaps of the row y = ys[j] (indices into xs), of the column x = xs[i], and blocked cells
-        of the strip between xs[i] and xs[i+1] (indices into ys)."""
-        for x_lo, x_hi, y_lo, y_hi in boxes:
+        of the strip between xs[i] and xs[i+1] (indices into ys); built when the A* first needs them."""
+        xs, ys = self.xs, self.ys
+        rows, columns, strips = _Blocked(), _Blocked(), _Blocked()
+        for x_lo, x_hi, y_lo, y_hi in self.boxes:
             x_gaps, y_gaps = _gaps_inside(xs, x_lo, x_hi), _gaps_inside(ys, y_lo, y_hi)
             if x_gaps and y_gaps:
-                self.rows.add(_lines_strictly_inside(ys, y_lo, y_hi), x_gaps)
-                self.columns.add(_lines_strictly_inside(xs, x_lo, x_hi), y_gaps)
-                self.strips.add(x_gaps, y_gaps)
+                rows.add(_lines_strictly_inside(ys, y_lo, y_hi), x_gaps)
+                columns.add(_lines_strictly_inside(xs, x_lo, x_hi), y_gaps)
+                strips.add(x_gaps, y_gaps)
+        return rows, columns, strips
+
+    @property
+    def rows(self) -> _Blocked:
+        return self._blocked[0]
+
+    @property
+    def columns(self) -> _Blocked:
+        return self._blocked[1]
+
+    @property
+    def strips(self) -> _Blocked:
+        return self._blocked[2]
+
+    def box_ranges(self) -> np.ndarray:
+        """The obstacles as index ranges, one row each, as ``_blocked`` reads them: the x gaps inside,
+        the x lines strictly inside, the y gaps, the y lines (half-open pairs; int64, shape (n, 8))."""
+        import numpy as np  # only the arrays of field.py need it: kept off the start-up path
+
+        boxes = np.array(self.boxes, dtype=float).reshape(-1, 4)
+        xs, ys = np.array(self.xs), np.array(self.ys)
+        ranges = np.stack(
+            [
+                np.searchsorted(xs, boxes[:, 0], "left"),
+                np.searchsorted(xs, boxes[:, 1], "right") - 1,
+                np.searchsorted(xs, boxes[:, 0], "right"),
+                np.searchsorted(xs, boxes[:, 1], "left"),
+                np.searchsorted(ys, boxes[:, 2], "left"),
+                np.searchsorted(ys, boxes[:, 3], "right") - 1,
+                np.searchsorted(ys, boxes[:, 2], "right"),
+                np.searchsorted(ys, boxes[:, 3], "left"),
+            ],
+            axis=1,
+        ).astype(np.int64)
+        return ranges[(ranges[:, 0] < ranges[:, 1]) & (ranges[:, 4] < ranges[:, 5])]
 
     def cell(self, p: Pt) -> tuple[int, int]:
         """The grid indices of a terminal (every terminal lies on a grid line of each axis)."""
         return bisect_left(self.xs, p[0]), bisect_left(self.ys, p[1])
 
-    def search(self, sources: dict[Pt, float], targets: Sequence[Pt]) -> dict[Pt, tuple[float, list[Pt]]]:
+    def search(
+        self, sources: dict[Pt, float], targets: Sequence[Pt], toward: Box | None = None
+    ) -> dict[Pt, tuple[float, list[Pt]]]:
         """A* from all sources at once for the shortest path with the fewest bends, until every target is
-        settled or nothing is left to reach.
+        settled or nothing is left to reach; with ``toward``, a box whose boundary holds the targets, only
+        until the nearest target is settled (the estimate is then the distance to the box).
 
         A state is a grid node and the axis it was entered along, the cost the pair (length, bends),
         compared in that order. The heuristic, the L1 distance to the nearest target, is consistent, so
@@ -65,7 +131,9 @@ class HananGrid:
         xs, ys = self.xs, self.ys
         n_x, n_y = len(xs), len(ys)
         goal_cells = [self.cell(t) for t in targets]
-        nearest = distance_to_nearest(list(dict.fromkeys((xs[i], ys[j]) for i, j in goal_cells)))
+        nearest = (
+            distance_to_nearest(list(dict.fromkeys((xs[i], ys[j]) for i, j in goal_cells))) if toward is None else _to_box(toward)
+        )
 
         def estimate(i: int, j: int) -> float:
             return nearest(xs[i], ys[j])
@@ -95,6 +163,8 @@ class HananGrid:
             if (i, j) in left:
                 left.discard((i, j))
                 reached[i, j] = state
+                if toward is not None:
+                    break
             length = -negative_length
             east, west = rows.sides(j, i)
             north, south = columns.sides(i, j)
@@ -178,6 +248,12 @@ class _Blocked:
             return True, True
         stop = stops[k - 1]
         return stop <= node, stop < node or starts[k - 1] == node
+
+
+def _to_box(box: Box) -> Callable[[float, float], float]:
+    """The L1 distance from (x, y) to the box: a consistent estimate, 0 on the box's boundary."""
+    x_lo, x_hi, y_lo, y_hi = box
+    return lambda x, y: max(0.0, x_lo - x, x - x_hi) + max(0.0, y_lo - y, y - y_hi)
 
 
 def distance_to_nearest(points: list[Pt]) -> Callable[[float, float], float]:

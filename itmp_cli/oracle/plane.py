@@ -20,6 +20,27 @@ def free(p: Pt, workspace: Rect, obstacles: Sequence[Rect | ConvexPolygon]) -> b
     return workspace.contains(p) and not any(o.strictly_contains(p) for o in obstacles)
 
 
+VECTORISED_FROM = 100_000
+"""Point-obstacle pairs from which ``free_points`` tests them with numpy (loaded then) instead of one by one."""
+
+
+def free_points(points: Sequence[Pt], workspace: Rect, obstacles: Sequence[Rect]) -> list[Pt]:
+    """The points of ``points`` that are ``free``, in order; many against many obstacles at once with numpy."""
+    if len(points) * len(obstacles) < VECTORISED_FROM:
+        return [p for p in points if free(p, workspace, obstacles)]
+    import numpy as np
+
+    inside = [p for p in points if workspace.contains(p)]
+    xy = np.array(inside, dtype=float).reshape(-1, 2)
+    x, y = xy[:, 0, None], xy[:, 1, None]
+    blocked = np.zeros(len(inside), dtype=bool)
+    boxes = np.array([(o.x.lo, o.x.hi, o.y.lo, o.y.hi) for o in obstacles], dtype=float)
+    for chunk in range(0, len(boxes), 512):  # a bounded matrix of points against obstacles at a time
+        b = boxes[chunk : chunk + 512]
+        blocked |= ((b[:, 0] < x) & (x < b[:, 1]) & (b[:, 2] < y) & (y < b[:, 3])).any(axis=1)
+    return [p for p, hit in zip(inside, blocked.tolist()) if not hit]
+
+
 def as_point(p: Pt) -> Pt:
     """Coordinates as floats, so that ``(1, 2)`` and ``(1.0, 2.0)`` name one graph node."""
     return (float(p[0]), float(p[1]))

@@ -6,13 +6,14 @@ the grid edges it grows along (tight), and a breadth-first search over steps who
 
 from __future__ import annotations
 
+import contextlib
 import heapq
 import math
 from bisect import insort
 from collections.abc import Callable, Sequence
 
 from ..world import Pt
-from .hanan import HananGrid, distance_to_nearest
+from .hanan import HananGrid, as_arrays, distance_to_nearest
 
 FAR = 1 << 30
 """A number of steps no path needs."""
@@ -21,7 +22,11 @@ _ORIENT = {(1, 1): 1, (1, -1): 2, (-1, 1): 3, (-1, -1): 4}
 
 
 def fewest_steps(
-    grid: HananGrid, sources: dict[Pt, tuple[float, int]], targets: Sequence[Pt], enough: dict[Pt, int] | None = None
+    grid: HananGrid,
+    sources: dict[Pt, tuple[float, int]],
+    targets: Sequence[Pt],
+    enough: dict[Pt, int] | None = None,
+    searches: int = 1,
 ) -> dict[Pt, tuple[float, int, list[Pt]]]:
     """For each target reached from a source by at least one step, the least (cost, steps) in that order
     and the ends of the steps, from the source to the target.
@@ -29,7 +34,8 @@ def fewest_steps(
     A source is a (cost, steps) pair; a path from it adds its length to the cost and its number of
     steps to the steps. A step is a straight segment between two grid nodes whose bounding box meets no
     obstacle's interior (the side rule of docs/encoding.md). ``enough[t]``: a number of steps at which a
-    path to ``t`` is of no more interest (the search stops looking for one there).
+    path to ``t`` is of no more interest (the search stops looking for one there). ``searches``: how
+    many searches of this grid the caller makes, which decides between the A* and arrays (``as_arrays``).
 
     Exact (docs/encoding.md, "Fewest steps among the shortest paths"): the distance field ``d`` of the
     sources over the grid is exact; a path of steps is shortest iff every step is *tight*,
@@ -46,13 +52,16 @@ def fewest_steps(
     inf = math.inf
     scale = max(abs(xs[0]), abs(xs[-1]), abs(ys[0]), abs(ys[-1]), xs[-1] - xs[0] + ys[-1] - ys[0])
     eps = 1e-9 * (1.0 + scale + max(cost for cost, _ in start.values()))
-    dist = _distance_field(grid, {k: cost for k, (cost, _) in start.items()}, list(goals), eps)
-    east, north, orient = _tight(grid, dist, eps)
-    sweeps = [_Sweep(grid, orient, code) for code in set(orient.values())]
+    costs = {k: cost for k, (cost, _) in start.items()}
+    dist, east, north, orient = _shortest_path_edges(grid, costs, list(goals), eps, as_arrays(grid, searches))
+    cells: dict[int, list[tuple[int, int]]] = {}
+    for k, code in orient.items():
+        cells.setdefault(code, []).append(divmod(k, n_y))
+    sweeps = [_Sweep(grid, cells[code], code) for code in sorted(cells)]
 
-    def one_step(frontier: list[int]) -> list[tuple[int, int]]:
+    def one_step(frontier: list[int], label: dict[int, int], level: int) -> list[tuple[int, int]]:
         reached: list[tuple[int, int]] = []
-        _walk(frontier, east, north, n_y, reached)  # first: among equals, a node keeps a step along a line
+        _walk(frontier, east, north, n_y, reached, label, level)  # first: among equals, a node keeps a step along a line
         for sweep in sweeps:
             sweep.run(frontier, reached)
         return reached
@@ -99,7 +108,7 @@ def _breadth_first(
     goals: dict[int, list[Pt]],
     caps: dict[int, int],
     dist: dict[int, float],
-    one_step: Callable[[list[int]], list[tuple[int, int]]],
+    one_step: Callable[[list[int], dict[int, int], int], list[tuple[int, int]]],
 ) -> tuple[dict[int, tuple[int, int]], dict[int, int]]:
     """The levels of the search over tight steps, from the sources waiting at each number of steps
     (``pending``) until every goal is reached or past its cap: per goal reached, its level and the node
@@ -122,7 +131,7 @@ def _breadth_first(
                 break
             level = min(pending)
             continue
-        reached = one_step(frontier)
+        reached = one_step(frontier, label, level)
         level += 1
         frontier = []
         for k, source in reached:
@@ -133,6 +142,24 @@ def _breadth_first(
                 pred[k] = source
                 frontier.append(k)
     return hits, pred
+
+
+def _shortest_path_edges(
+    grid: HananGrid, sources: dict[int, float], goals: list[int], eps: float, arrays: bool
+) -> tuple[dict[int, float], dict[int, int], dict[int, int], dict[int, int]]:
+    """The distances and the tight edges and cells the search runs over: with ``arrays`` from a window
+    held as arrays (field.py, only the nodes of shortest paths to the goals), else, or when no window
+    small enough holds the paths, from the A* below (every node it settles)."""
+    if arrays:
+        from .field import Fields, WindowTooLarge, tight_on_paths
+
+        n_y = len(grid.ys)
+        cells = [divmod(g, n_y) for g in goals]
+        with contextlib.suppress(WindowTooLarge):
+            field = Fields(grid).settle({divmod(k, n_y): cost for k, cost in sources.items()}, cells, strict=True)
+            return tight_on_paths(field, cells, eps, _ORIENT, n_y)
+    dist = _distance_field(grid, sources, goals, eps)
+    return (dist, *_tight(grid, dist, eps))
 
 
 def _distance_field(grid: HananGrid, sources: dict[int, float], goals: list[int], eps: float) -> dict[int, float]:
@@ -233,28 +260,29 @@ class _Sweep:
     A column whose own next strip falls short can never start a step again, so it is dropped.
     """
 
-    def __init__(self, grid: HananGrid, orient: dict[int, int], code: int):
-        self.n_y = n_y = len(grid.ys)
-        self.code, self.orient = code, orient
+    def __init__(self, grid: HananGrid, cells: list[tuple[int, int]], code: int):
+        """``cells``: the good cells of this direction, as (i, j) of their lower-left node."""
+        self.n_y = len(grid.ys)
         sx, sy = next(pair for pair, c in _ORIENT.items() if c == code)
-        cells = [k for k, c in orient.items() if c == code]
-        i_lo, i_hi = min(k // n_y for k in cells), max(k // n_y for k in cells) + 1
-        j_lo, j_hi = min(k % n_y for k in cells), max(k % n_y for k in cells) + 1
+        i_lo, i_hi = min(i for i, _ in cells), max(i for i, _ in cells) + 1
+        j_lo, j_hi = min(j for _, j in cells), max(j for _, j in cells) + 1
         self.columns = list(range(i_lo, i_hi + 1)) if sx > 0 else list(range(i_hi, i_lo - 1, -1))
         self.rows = list(range(j_lo, j_hi + 1)) if sy > 0 else list(range(j_hi, j_lo - 1, -1))
         self.column_at = {i: q for q, i in enumerate(self.columns)}
         self.row_at = {j: p for p, j in enumerate(self.rows)}
+        self._tops: dict[int, list[int]] = {}
+        """Per strip (the index of its lower column): the row position on top of each of its good cells."""
+        for i, j in cells:
+            self._tops.setdefault(i, []).append(self.row_at[j + 1 if sy > 0 else j])
         self._down: dict[int, list[int]] = {}
 
     def down(self, q: int) -> list[int]:
         """For the strip between column positions q-1 and q: the good cells directly below each row position."""
         runs = self._down.get(q)
         if runs is None:
-            strip = min(self.columns[q - 1], self.columns[q])
-            runs, run = [0], 0
-            for p in range(1, len(self.rows)):
-                run = run + 1 if self.orient.get(strip * self.n_y + min(self.rows[p - 1], self.rows[p])) == self.code else 0
-                runs.append(run)
+            runs = [0] * len(self.rows)
+            for p in sorted(self._tops.get(min(self.columns[q - 1], self.columns[q]), ())):
+                runs[p] = runs[p - 1] + 1  # the cell below row p is good; runs[p - 1] counts the ones below it
             self._down[q] = runs
         return runs
 
@@ -308,11 +336,22 @@ class _Sweep:
                 break
 
 
-def _walk(frontier: list[int], east: dict[int, int], north: dict[int, int], n_y: int, reached: list[tuple[int, int]]) -> None:
+def _walk(
+    frontier: list[int],
+    east: dict[int, int],
+    north: dict[int, int],
+    n_y: int,
+    reached: list[tuple[int, int]],
+    label: dict[int, int],
+    level: int,
+) -> None:
     """The steps along a grid line: from each frontier node as far as the distance keeps growing.
 
     Edges leaving the grid have no entry in ``east`` or ``north``, so a walk stops at the grid's ends
-    (a north edge never wraps into the next column: the top node of a column has none)."""
+    (a north edge never wraps into the next column: the top node of a column has none). It also stops
+    at a node labelled at an earlier level (``label``): that node's own walk then reached everything
+    beyond it, so going on would only repeat what the search has (the node itself is still reported,
+    for a goal that was a source and is now reached by a step)."""
     for move, edges, sign in ((n_y, east, 1), (-n_y, east, -1), (1, north, 1), (-1, north, -1)):
         seen: set[int] = set()
         for start in frontier:
@@ -323,3 +362,5 @@ def _walk(frontier: list[int], east: dict[int, int], north: dict[int, int], n_y:
                     break
                 seen.add(here)
                 reached.append((here, start))
+                if label.get(here, level) < level:
+                    break

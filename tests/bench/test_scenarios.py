@@ -23,6 +23,7 @@ SIZES = {
     "clutter": [0, 10, 160],
     "pickdrop": [1, 3, 5],
     "fleet": [11, 22, 36],
+    "realmap": [150, 501, 1004],
 }
 INSTANCES = [(family, size) for family, sizes in SIZES.items() for size in sizes]
 
