@@ -40,6 +40,9 @@ def manhattan_shortest_path(start: Pt, goal: Pt, workspace: Rect, obstacles: Seq
     return _shortest_path(start, goal, workspace, obstacles, "manhattan")
 
 
+ALL_OVER = 40
+"""The weight (``hanan.as_arrays``) of a search that settles the whole grid, three states a node, against
+one that settles the corridor of a leg (measured on fleet and realmap tables, docs/benchmarks.md)."""
 MAX_BOX_TARGETS = 400
 """A box whose edges cross more grid lines than this is not measured exactly (the search settles every target)."""
 
@@ -105,7 +108,7 @@ def chain_cost(
         origin = as_point(start)
         layers = [[c for c in map(as_point, stage) if free(c, workspace, obstacles)] for stage in stages]
         grid = HananGrid([origin, *(c for layer in layers for c in layer)], workspace, obstacles)
-        if as_arrays(grid, len(layers)) and free(origin, workspace, obstacles):
+        if as_arrays(grid, len(layers) * max(map(len, layers), default=1)) and free(origin, workspace, obstacles):
             from .field import WindowTooLarge, chain_on_windows
 
             with contextlib.suppress(WindowTooLarge):
@@ -189,6 +192,7 @@ def fewest_step_chain(
         return None
     layers = [[(i, c) for i, c in enumerate(map(as_point, stage)) if free(c, workspace, obstacles)] for stage in stages]
     grid = HananGrid([origin, *(c for layer in layers for _, c in layer)], workspace, obstacles)
+    searches = len(layers) * max(map(len, layers), default=1)  # each scans its layer's targets (as_arrays)
     span = grid.xs[-1] - grid.xs[0] + grid.ys[-1] - grid.ys[0]
     # The states of a layer are its candidates (index, point), each with its best (cost, steps) and a way
     # back: the position of the state before it in the previous layer, and the leg's points.
@@ -213,7 +217,7 @@ def fewest_step_chain(
             stays.append(stay)
             for (_, steps), _ in stay:
                 enough[c] = min(enough.get(c, FAR), steps - after[s])
-        found = fewest_steps(grid, sources, [c for _, c in layer], enough, searches=len(layers))
+        found = fewest_steps(grid, sources, [c for _, c in layer], enough, searches=searches)
         new_labels: list[tuple[float, int] | None] = []
         hops: list[tuple[int, tuple[Pt, ...]] | None] = []
         for (_, c), stay in zip(layer, stays):
@@ -261,12 +265,12 @@ def distance_table(points: Sequence[Pt], workspace: Rect, obstacles: Sequence[Re
     legs of a fleet, oracle/legs.py), over a window of arrays on a large grid (field.py)."""
     nodes = list(dict.fromkeys(as_point(p) for p in points if free(p, workspace, obstacles)))
     grid = HananGrid(nodes, workspace, obstacles)
-    if as_arrays(grid, len(nodes)):
+    if as_arrays(grid, ALL_OVER * len(nodes)):
         from .field import WindowTooLarge, table_on_windows
 
         with contextlib.suppress(WindowTooLarge):
             return table_on_windows(grid, nodes)
-    return {p: {q: found[0] for q, found in grid.search({p: 0.0}, nodes).items()} for p in nodes}
+    return {p: {q: found[0] for q, found in grid.search({p: 0.0}, nodes, guided=False).items()} for p in nodes}
 
 
 class Graph(Protocol):

@@ -20,15 +20,18 @@ from .plane import Box, boxes_meeting
 if TYPE_CHECKING:
     import numpy as np
 
-ARRAYS_FROM = 100_000
-"""Grid nodes times searches from which a computation searches windows as arrays (field.py: numpy and
-scipy, whose loading costs about what the A* spends on that much); below, the A* here, which loads nothing."""
+ARRAYS_FROM = 400_000
+"""Grid nodes times the weight of the searches (``as_arrays``) from which a computation searches windows
+as arrays (field.py: numpy and scipy, whose loading costs about what the A* spends on that much work);
+below, the A* here, which loads nothing (docs/benchmarks.md, "Maps", has the measurements)."""
 ARRAYS_LOADED_FROM = 5_000
 """Grid nodes from which the arrays are used once scipy is loaded anyway."""
 
 
 def as_arrays(grid: HananGrid, searches: int) -> bool:
-    """Whether ``searches`` searches of ``grid`` go to field.py's arrays (docs/benchmarks.md, "Maps")."""
+    """Whether a computation of ``searches`` searches of ``grid`` goes to field.py's arrays. A caller
+    counts a search by what it costs the A*: once per target its estimate scans, more for a search that
+    settles the whole grid."""
     loaded = "scipy.sparse.csgraph" in sys.modules
     return grid.size * searches >= ARRAYS_FROM or (loaded and grid.size >= ARRAYS_LOADED_FROM)
 
@@ -114,11 +117,13 @@ class HananGrid:
         return bisect_left(self.xs, p[0]), bisect_left(self.ys, p[1])
 
     def search(
-        self, sources: dict[Pt, float], targets: Sequence[Pt], toward: Box | None = None
+        self, sources: dict[Pt, float], targets: Sequence[Pt], toward: Box | None = None, guided: bool = True
     ) -> dict[Pt, tuple[float, list[Pt]]]:
         """A* from all sources at once for the shortest path with the fewest bends, until every target is
         settled or nothing is left to reach; with ``toward``, a box whose boundary holds the targets, only
-        until the nearest target is settled (the estimate is then the distance to the box).
+        until the nearest target is settled (the estimate is then the distance to the box). Without
+        ``guided``, no estimate (Dijkstra): for targets all over the grid, where a minimum over them at
+        every push costs more than it saves.
 
         A state is a grid node and the axis it was entered along, the cost the pair (length, bends),
         compared in that order. The heuristic, the L1 distance to the nearest target, is consistent, so

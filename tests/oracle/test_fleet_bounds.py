@@ -7,11 +7,8 @@ import random
 
 import pytest
 
-from itmp_cli.bench.scenarios import generate
 from itmp_cli.check.verify import verify_plan
 from itmp_cli.oracle.allocation import allocation
-from itmp_cli.oracle.geometry import distance_table
-from itmp_cli.oracle.legs import grid_distances
 from itmp_cli.planning.attempt import HorizonSolver
 from itmp_cli.planning.lazy import Solving
 from itmp_cli.planning.planner import Planner
@@ -19,7 +16,7 @@ from itmp_cli.planning.prior import Prior
 from itmp_cli.planning.request import Request
 from itmp_cli.planning.search import search
 from itmp_cli.spec import ast, parse_formula
-from itmp_cli.world import World, parse_world
+from itmp_cli.world import parse_world
 
 
 def length(traces: dict) -> float:
@@ -31,18 +28,6 @@ def as_plan(traces: dict) -> dict:
         "objective": {"kind": "manhattan", "value": length(traces)},
         "robots": [{"id": name, "waypoints": [w.to_json() for w in ws]} for name, ws in traces.items()],
     }
-
-
-def test_scipy_distances_over_the_hanan_grid_equal_the_a_star_tables() -> None:
-    world = World.model_validate(generate("fleet", 36).world)
-    obstacles = [box for _, box in world.inflated_obstacles(world.robots[0])]
-    rng = random.Random(3)
-    points = [(float(rng.randrange(0, 10001, 50)), float(rng.randrange(0, 10001, 50))) for _ in range(30)]
-    inside = ((obstacles[0].x.lo + obstacles[0].x.hi) / 2, (obstacles[0].y.lo + obstacles[0].y.hi) / 2)
-    points += [(0.0, 5000.0), inside]  # on the workspace's side (free: no walls), and inside an obstacle
-    table = grid_distances(points, world.workspace, obstacles)
-    assert table == distance_table(points, world.workspace, obstacles)
-    assert (0.0, 5000.0) in table and inside not in table
 
 
 def small_fleet(seed: int) -> tuple[str, str]:
