@@ -12,7 +12,7 @@ from ..model.core import LinExpr, ge, le
 from ..model.encoder import Encoding
 from ..model.readback import Traces
 from ..model.siderule import side_rule_holds
-from ..plan import HANDLING, Objective, Primitive, Waypoint
+from ..plan import DECIMALS, HANDLING, Objective, Primitive, Waypoint
 from ..spec import ast
 from ..world import Rect, World
 from .lazy import Solving
@@ -55,6 +55,16 @@ def criterion(encoding: Encoding, kind: Objective) -> LinExpr:
 def tolerance(value: float) -> float:
     """The slack within which two objective values count as equal."""
     return IMPROVEMENT * max(1.0, abs(value))
+
+
+def meets(value: float, bound: float) -> bool:
+    """Whether a plan's length meets a lower bound on every plan's: at most the output's rounding above it
+    (one unit of its last decimal, ``plan.DECIMALS``, in whatever unit the world is), with the slack of
+    ``tolerance`` for the sums. A bound that is not a whole number is the exact length rounded down to those decimals
+    (oracle/bounds.py), and float sums in a metre world fall on either side of the decimal they stand
+    for: 62.5 m may come out as 62.49999999999999 and its bound as 62.499. No plan is then shorter by
+    more than the output can show, as in the same world in millimetres (docs/encoding.md)."""
+    return value <= bound + 10.0**-DECIMALS + tolerance(bound)
 
 
 class HorizonSolver:
@@ -237,12 +247,7 @@ class HorizonSolver:
     def meets_bound(self, result: Result) -> bool:
         """A plan as short as the geometric lower bound: no plan of any horizon does better."""
         bound = self.prior.bound
-        return (
-            bound is not None
-            and result.status.has_plan
-            and result.objective is not None
-            and result.objective <= bound + tolerance(bound)
-        )
+        return bound is not None and result.status.has_plan and result.objective is not None and meets(result.objective, bound)
 
 
 def _obstacles_between_tasks(plan: list[Waypoint], obstacles: dict[str, Rect]) -> list[str]:
