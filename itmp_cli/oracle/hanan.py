@@ -20,7 +20,7 @@ from .plane import Box, boxes_meeting
 if TYPE_CHECKING:
     import numpy as np
 
-ARRAYS_FROM = 400_000
+ARRAYS_FROM = 2_000_000
 """Grid nodes times the weight of the searches (``as_arrays``) from which a computation searches windows
 as arrays (field.py: numpy and scipy, whose loading costs about what the A* spends on that much work);
 below, the A* here, which loads nothing (docs/benchmarks.md, "Maps", has the measurements)."""

@@ -159,7 +159,33 @@ def _shortest_path_edges(
             field = Fields(grid).settle({divmod(k, n_y): cost for k, cost in sources.items()}, cells, strict=True)
             return tight_on_paths(field, cells, eps, _ORIENT, n_y)
     dist = _distance_field(grid, sources, goals, eps)
-    return (dist, *_tight(grid, dist, eps))
+    return _on_paths(goals, dist, *_tight(grid, dist, eps), len(grid.ys))
+
+
+def _on_paths(
+    goals: list[int], dist: dict[int, float], east: dict[int, int], north: dict[int, int], orient: dict[int, int], n_y: int
+) -> tuple[dict[int, float], dict[int, int], dict[int, int], dict[int, int]]:
+    """The field and its tight edges and cells kept to the nodes on a shortest path to a goal: those
+    from which a goal is reached along tight edges (field.tight_on_paths does the same with arrays;
+    leaving the others out changes no answer, docs/encoding.md, "Fewest steps among the shortest paths")."""
+    before: dict[int, list[int]] = {}
+    for edges, step in ((east, n_y), (north, 1)):
+        for k, sign in edges.items():
+            nearer, farther = (k, k + step) if sign > 0 else (k + step, k)
+            before.setdefault(farther, []).append(nearer)
+    on = {g for g in goals if g in dist}
+    stack = list(on)
+    while stack:
+        for k in before.get(stack.pop(), ()):
+            if k not in on:
+                on.add(k)
+                stack.append(k)
+    return (
+        {k: d for k, d in dist.items() if k in on},
+        {k: s for k, s in east.items() if k in on and k + n_y in on},
+        {k: s for k, s in north.items() if k in on and k + 1 in on},
+        {k: c for k, c in orient.items() if k in on and k + 1 in on and k + n_y in on and k + n_y + 1 in on},
+    )
 
 
 def _distance_field(grid: HananGrid, sources: dict[int, float], goals: list[int], eps: float) -> dict[int, float]:
