@@ -20,6 +20,7 @@ from ..errors import InputError
 from ..io_util import write_atomic
 from ..oracle.geometry import free, manhattan_shortest_path
 from ..world import ConvexPolygon, Rect
+from . import realmap as floorplans
 from .drawing import bounds, boxes_apart, in_front_of, obstacle, rect, room_world, round10, slanted_polygon
 
 ROOM = 10_000
@@ -374,6 +375,16 @@ def polygons(size: int) -> Scenario:
     return Scenario("polygons", size, f"polygons-{count}-{visits}", mission, world)
 
 
+# --------------------------------------------------------------------------- realmap
+
+
+def realmap(size: int) -> Scenario:
+    """A floor plan at map resolution (bench/realmap.py): ``size`` is the number of rectangles, in tens,
+    plus the mission's digit (``realmap 2001``: 2,000 rectangles, one pick-and-drop then home)."""
+    made = floorplans.realmap(size)
+    return Scenario("realmap", size, made["name"], made["mission"], made["world"])
+
+
 # --------------------------------------------------------------------------- shared
 
 
@@ -386,6 +397,7 @@ FAMILIES: dict[str, Callable[[int], Scenario]] = {
     "pickdrop-any": pickdrop_any,
     "fleet": fleet,
     "polygons": polygons,
+    "realmap": realmap,
 }
 
 

@@ -25,8 +25,8 @@ precedence. When every job is held, the cheapest order is one a one-object robot
 accepts it for the whole mission, it is globally optimal with no solver.
 
 The dynamic programme's states are (visits done, the held object in hand, last point), processed by the
-number of visits done; per layer, one min-plus product over the exact distance table (legs.grid_distances:
-scipy's Dijkstra over the Hanan grid) gives every next point of every state at once, in numpy. Held jobs keep
+number of visits done; per layer, one min-plus product over the exact distance table (geometry.distance_table:
+one search over the Hanan grid per point, on arrays where the grid is large) gives every next point of every state at once, in numpy. Held jobs keep
 the states few: 8 jobs, home and 3 go-tos have 20 480 sets of visits. Polygons are left out of the legs (as
 fewer obstacles, a bound still), so there the first plan, which goes round them, may be longer.
 """
@@ -41,7 +41,7 @@ from ..spec import ast
 from ..spec.handling import pickup_limits
 from ..spec.sequences import forced_tasks
 from ..world import World
-from .geometry import Pt, free
+from .geometry import Pt, distance_table, free
 
 if TYPE_CHECKING:
     import numpy as np
@@ -187,15 +187,13 @@ def best_tour(visits: list[Visit], world: World, one_object: bool) -> Tour | Non
     visit drops leaves the hands free: the plan may set it down where it took it up."""
     import numpy as np
 
-    from .legs import grid_distances
-
     obstacles = [r for _, r in world.inflated_obstacles()]
     start = (float(world.robot.start[0]), float(world.robot.start[1]))
     if not free(start, world.workspace, obstacles):
         return None
     poses = [[(float(p[0]), float(p[1])) for _, p in v.poses if free(p, world.workspace, obstacles)] for v in visits]
     points = list(dict.fromkeys([start, *(p for ps in poses for p in ps)]))
-    table = grid_distances(points, world.workspace, obstacles)
+    table = distance_table(points, world.workspace, obstacles)
     legs = np.array([[table[p].get(q, math.inf) for q in points] for p in points])
     at = [np.array([points.index(p) for p in ps], dtype=np.int64) for ps in poses]
     n, size = len(visits), len(points)

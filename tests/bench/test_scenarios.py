@@ -25,6 +25,7 @@ SIZES = {
     "pickdrop-any": [2, 3],
     "fleet": [11, 22, 36],
     "polygons": [13, 16, 39],
+    "realmap": [150, 501, 1004],
 }
 INSTANCES = [(family, size) for family, sizes in SIZES.items() for size in sizes]
 

@@ -45,11 +45,12 @@ def test_the_back_ends_agree_round_a_diamond(solver: str) -> None:
     assert plan.verified
 
 
-def test_cpsat_declines_a_slanted_edge_and_auto_takes_highs() -> None:
+def test_cpsat_declines_a_slanted_edge_and_auto_takes_z3() -> None:
+    # README, "Which solver": Z3 for the models CP-SAT declines whose coefficients are short decimals
     with pytest.raises(SolverError, match="slanted polygon edge"):
         _plan(DIAMOND, solver="cpsat", horizon=4)
     plan, _ = _plan(DIAMOND, horizon=4)
-    assert plan.solver == "highs"
+    assert plan.solver == "z3" and plan.verified
 
 
 def test_an_axis_aligned_polygon_plans_as_the_same_rectangle_with_cpsat() -> None:
