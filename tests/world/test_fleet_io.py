@@ -106,10 +106,11 @@ def test_verify_reads_a_fleet_plan_back_and_refuses_a_collision(swap_json, tmp_p
     assert "robots r1 and r2 come closer than 400" in done.stdout + done.stderr
 
 
-def test_nav2_refuses_a_plan_of_several_robots() -> None:
+def test_nav2_of_several_robots_asks_which_robot_or_a_folder() -> None:
+    # nav2 poses are one robot's goal: a fleet's plan needs --robot ID, or -o DIR for a file per robot
     done = run_itmp("plan", FLEET_SPEC, FLEET_WORLD, "--format", "nav2")
     assert done.returncode == 2
-    assert "one robot's plan" in done.stderr
+    assert "give --robot ID, or -o DIR for a file per robot (robots: r1, r2)" in done.stderr
 
 
 def test_the_plot_draws_every_robot(tmp_path) -> None:
