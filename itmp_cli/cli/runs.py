@@ -17,7 +17,7 @@ def bench(
     family: list[str] | None = typer.Option(
         None,
         "--family",
-        help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop, pickdrop-any, fleet (size RM: R robots, M tasks).",
+        help="Scenario family (repeatable): seed, passages, maze, clutter, pickdrop, pickdrop-any, fleet (size RM: R robots, M tasks), polygons (size PV), realmap (docs/benchmarks.md).",
     ),
     sizes: str | None = typer.Option(None, help="Comma-separated sizes for every chosen family, e.g. 1,2,4."),
     solver: list[str] | None = typer.Option(None, "--solver", help="Solver to run (repeatable)."),
