@@ -50,10 +50,14 @@ def timed_assertions(source: str) -> list[int]:
     scopes = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef)] + [tree]
     for scope in scopes:
         tainted: set[str] = set()
-        for node in ast.walk(scope):  # in source order within the scope is enough: a name is computed before it is used
-            value = node if isinstance(node, ast.Call) else getattr(node, "value", None)
-            if _targets(node) and value is not None and _reads_clock(value, tainted):
-                tainted.update(_targets(node))
+        while True:  # to a fixed point: a name may be computed from one assigned further down the walk
+            before = len(tainted)
+            for node in ast.walk(scope):
+                value = node if isinstance(node, ast.Call) else getattr(node, "value", None)
+                if _targets(node) and value is not None and _reads_clock(value, tainted):
+                    tainted.update(_targets(node))
+            if len(tainted) == before:
+                break
         for node in ast.walk(scope):
             if isinstance(node, ast.Assert):
                 for compare in (c for c in ast.walk(node.test) if isinstance(c, ast.Compare)):

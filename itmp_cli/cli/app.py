@@ -181,6 +181,8 @@ def plan(
             if format == "nav2" and units is None and not quiet:
                 say("warning: nav2 poses are in metres and --units was not given: the world's units are taken as metres")
             for name, target in targets:
+                if name is not None and target is not None:  # a fleet's folder of nav2 files
+                    target.parent.mkdir(exist_ok=True)
                 emit(render(format, data, w, frame or "map", units or "m", name), target)
             if plot is not None:
                 render_plot(data, w, plot, title_extra=Path(mission.source).name)
@@ -200,12 +202,10 @@ def _outputs(format: str, world: World, robot: str | None, output: Path | None) 
         return [(None if len(names) == 1 else robot, output)]
     if output is None or (output.exists() and not output.is_dir()):
         raise InputError(
-            f"--format nav2 writes one robot's poses: give --robot ID, or -o DIR for a file per robot (robots: {', '.join(names)})"
+            f"--format nav2 writes one robot's plan at a time: give --robot ID, or -o DIR for a file per robot "
+            f"(robots: {', '.join(names)})"
         )
-    if not output.is_dir():
-        check_writable(output, "-o")
-        output.mkdir()
-    check_writable(output / f"{names[0]}.yaml", "-o")
+    check_writable(output if not output.is_dir() else output / f"{names[0]}.yaml", "-o")  # the folder is made with the plan
     return [(name, output / f"{name}.yaml") for name in names]
 
 

@@ -142,7 +142,7 @@ def test_a_fleet_writes_one_file_per_robot(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "args, message",
     [
-        ([], "give --robot ID, or -o DIR for a file per robot (robots: r1, r2)"),
+        ([], "writes one robot's plan at a time: give --robot ID, or -o DIR for a file per robot (robots: r1, r2)"),
         (["--robot", "r3"], "--robot r3: the world has no such robot (its robots: r1, r2)"),
     ],
 )
