@@ -22,7 +22,8 @@ from itmp_cli.spec import parse_formula
 def test_relations_decide_the_claim(seed_world, mission: str, exact: bool) -> None:
     encoding = Encoding(parse_formula(mission), seed_world, 4, [1])
     assert encoding.model.grid_exact is exact
-    assert choose(encoding.model)[0] == ("cpsat" if exact else "highs")
+    # off the grid, every coefficient here is a short decimal: Z3 (README, "Which solver")
+    assert choose(encoding.model)[0] == ("cpsat" if exact else "z3")
 
 
 def test_a_euclidean_objective_withdraws_the_claim(seed_world) -> None:
