@@ -88,7 +88,8 @@ def plan(
         "auto",
         callback=solver_option,
         help="Solver: auto (no solver when exact geometry settles the mission, else CP-SAT for exact integer models "
-        "and HiGHS for the rest), cpsat, highs, z3, cbc, or another one 'itmp solvers' lists.",
+        "Z3 where every coefficient is a short decimal, HiGHS for the rest), cpsat, highs, z3, cbc, or another one "
+        "'itmp solvers' lists.",
     ),
     time_limit: float | None = typer.Option(
         None,

@@ -393,9 +393,10 @@ def test_long_flat_formulas_are_planned_and_the_nesting_limit_is_stated(tmp_path
 
 def test_the_time_limit_stops_a_long_geometry_pre_pass(tmp_path: Path) -> None:
     # Regression (issue 14, item 4): with 360 approach headings the exact geometry alone took about
-    # 20 s, and --time-limit 5 covered only the solver calls after it.
+    # 20 s, and --time-limit 5 covered only the solver calls after it. Its legs now take about 1 s, so the
+    # limit is well below that: the geometry is surely running when it comes.
     world = tmp_path / "w.yaml"
     world.write_text(SEED_WORLD.read_text().replace("approach: [0]", "approach: [" + ", ".join(map(str, range(360))) + "]"))
     assert "approach: [0, 1, 2" in world.read_text()
-    done = run_itmp("plan", SEED_SPEC, world, "--time-limit", "1")
+    done = run_itmp("plan", SEED_SPEC, world, "--time-limit", "0.2")
     assert done.returncode == 3 and "the time limit ran out in the exact geometry" in done.stderr  # not after it
